@@ -1,0 +1,12 @@
+add_library(imudrop STATIC
+  imd_err.c
+  imd_opt.c
+  imd_stream.c
+  imd_layout.c
+  imd_tape.c
+  imd_frames.c
+  imd_decode.c
+  imd_listing.c
+)
+target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})
+target_link_libraries(imudrop PUBLIC ${CSV_LIBRARY} PkgConfig::INIH PkgConfig::GSL PkgConfig::FFTW3 m)

@@ -1,0 +1,211 @@
+#include "imd_decode.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+enum { CHUNK = 1 << 20 };
+
+imd_status imd_decode_read(imd_decode *dec, const imd_layout *layout, int fault_filter, FILE *in,
+                           const char *name, imd_err *err)
+{
+    memset(dec, 0, sizeof *dec);
+    dec->layout = layout;
+    dec->fault_filter = fault_filter;
+    imd_status s = imd_tape_init(&dec->tape, layout, err);
+    if (s)
+        return s;
+    char *chunk = malloc(CHUNK);
+    if (!chunk)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    size_t n;
+    while ((n = fread(chunk, 1, CHUNK, in)) > 0)
+        if ((s = imd_tape_feed(&dec->tape, chunk, n, err)) != IMD_OK)
+            break;
+    free(chunk);
+    if (s)
+        return s;
+    if (ferror(in))
+        return imd_err_set(err, IMD_EIO, name, 0, "read failed");
+    if ((s = imd_tape_finish(&dec->tape, err)) != IMD_OK)
+        return s;
+    if (dec->tape.data_lines == 0 && dec->tape.ndamaged)
+        return imd_err_set(err, IMD_EINPUT, name, 0, "no intact data line (%zu damaged)",
+                           dec->tape.ndamaged);
+    if (dec->tape.data_lines == 0)
+        return imd_err_set(err, IMD_EINPUT, name, 0, "no data line: this is not a tape listing");
+    if ((s = imd_tape_reconcile(&dec->tape, &dec->image, err)) != IMD_OK)
+        return s;
+
+    /* a first pass over the frames counts what the header must report */
+    imd_frame_reader r;
+    imd_frame_reader_init(&r, layout, &dec->image, fault_filter);
+    dec->geometry = r.geometry;
+    int code[IMD_MAX_CHANNELS], flags[IMD_MAX_CHANNELS];
+    while (imd_frame_next(&r, code, flags))
+        for (int c = 0; c < layout->nchannels; c++) {
+            dec->readings_missing += (flags[c] & IMD_FLAG_MISSING) != 0;
+            dec->readings_suspect += (flags[c] & IMD_FLAG_SUSPECT) != 0;
+            dec->readings_voted += (flags[c] & IMD_FLAG_VOTED) != 0;
+        }
+    dec->fault = r.stats;
+    return IMD_OK;
+}
+
+void imd_decode_free(imd_decode *dec)
+{
+    imd_tape_free(&dec->tape);
+    imd_image_free(&dec->image);
+}
+
+int imd_decode_partial(const imd_decode *dec)
+{
+    return dec->readings_missing > 0 || dec->readings_suspect > 0;
+}
+
+static long total_corrections(const imd_decode *dec)
+{
+    long n = 0;
+    for (int c = 0; c < dec->layout->nchannels; c++)
+        n += dec->fault.corrected[c];
+    return n;
+}
+
+void imd_decode_summary(const imd_decode *dec, char *buf, size_t size)
+{
+    snprintf(buf, size,
+             "%llu frames, %d dumps, %zu damaged lines, %llu conflicting bytes, %llu missing "
+             "bytes, %ld readings missing, %ld suspect, %ld fault corrections",
+             (unsigned long long)dec->geometry.frames, dec->tape.ndumps, dec->tape.ndamaged,
+             (unsigned long long)dec->image.suspect.total,
+             (unsigned long long)dec->image.missing.total, dec->readings_missing,
+             dec->readings_suspect, total_corrections(dec));
+}
+
+static void write_ranges(imd_out *out, const char *key, const imd_range_list *list)
+{
+    char ranges[3000];
+    imd_range_list_format(list, ranges, sizeof ranges, 100);
+    imd_out_meta(out, key, "%llu%s%s", (unsigned long long)list->total, list->n ? " " : "",
+                 ranges);
+}
+
+void imd_flags_format(const imd_layout *L, const int *flags, char *buf, size_t size)
+{
+    static const struct { int bit; char letter; } letters[] = {
+        {IMD_FLAG_MISSING, 'M'}, {IMD_FLAG_SUSPECT, 'S'}, {IMD_FLAG_VOTED, 'V'},
+        {IMD_FLAG_FAULT, 'F'}};
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int c = 0; c < L->nchannels; c++) {
+        if (!flags[c])
+            continue;
+        n += (size_t)snprintf(buf + n, size - n, "%s%s:", n ? " " : "", L->channel[c]);
+        for (size_t k = 0; k < sizeof letters / sizeof letters[0] && n + 1 < size; k++)
+            if (flags[c] & letters[k].bit)
+                buf[n++] = letters[k].letter;
+        buf[n] = '\0';
+    }
+}
+
+void imd_decode_write(const imd_decode *dec, imd_out *out, const char *source)
+{
+    const imd_layout *L = dec->layout;
+    const imd_tape *t = &dec->tape;
+    char list[3000];
+    size_t n = 0;
+
+    imd_out_meta(out, "source", "%s", source);
+    if (t->title[0])
+        imd_out_meta(out, "title", "%s", t->title);
+    imd_out_meta(out, "rate_hz", "%.17g", L->rate_hz);
+    imd_out_meta(out, "adc_bits", "%d", L->adc_bits);
+    for (int c = 0; c < L->nchannels; c++)
+        n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", c ? " " : "", L->channel[c]);
+    imd_out_meta(out, "channels", "%s", list);
+    n = 0;
+    for (int c = 0; c < L->nchannels; c++)
+        n += (size_t)snprintf(list + n, sizeof list - n, "%s%d", c ? " " : "", L->mux[c]);
+    imd_out_meta(out, "mux", "%s", list);
+
+    n = 0;
+    for (int i = 0; i < L->nreserved; i++)
+        n += (size_t)snprintf(list + n, sizeof list - n, "%s0x%04llX-0x%04llX", i ? " " : "",
+                              (unsigned long long)L->reserved[i].first,
+                              (unsigned long long)L->reserved[i].last);
+    imd_out_meta(out, "decode.reserved", "%s", L->nreserved ? list : "none");
+    imd_out_meta(out, "decode.lines_read", "%ld", t->lines);
+    imd_out_meta(out, "decode.data_lines", "%ld", t->data_lines);
+    imd_out_meta(out, "decode.noise_lines", "%ld", t->noise_lines);
+    n = 0;
+    for (size_t i = 0; i < t->ndamaged && n + 32 < sizeof list; i++) {
+        if (i == 200) {
+            n += (size_t)snprintf(list + n, sizeof list - n, " and %zu more", t->ndamaged - i);
+            break;
+        }
+        n += (size_t)snprintf(list + n, sizeof list - n, " %ld", t->damaged[i].line);
+    }
+    list[n] = '\0';
+    imd_out_meta(out, "decode.damaged_lines", "%zu%s", t->ndamaged, list);
+    imd_out_meta(out, "decode.dumps", "%d", t->ndumps);
+    write_ranges(out, "decode.conflicting_bytes", &dec->image.suspect);
+    write_ranges(out, "decode.majority_bytes", &dec->image.voted);
+    write_ranges(out, "decode.missing_bytes", &dec->image.missing);
+    imd_out_meta(out, "decode.frames", "%llu", (unsigned long long)dec->geometry.frames);
+    imd_out_meta(out, "decode.trailing_bytes", "%llu",
+                 (unsigned long long)dec->geometry.trailing_bytes);
+    imd_out_meta(out, "decode.readings_missing", "%ld", dec->readings_missing);
+    imd_out_meta(out, "decode.readings_suspect", "%ld", dec->readings_suspect);
+    n = 0;
+    for (int c = 0; c < L->nchannels; c++)
+        if (L->fault_channel[c])
+            n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", n ? "," : "", L->channel[c]);
+    if (dec->fault_filter) {
+        imd_out_meta(out, "decode.fault_filter", "on region=0x%04llX-0x%04llX channels=%s "
+                     "threshold_counts=%d added_counts=%d",
+                     (unsigned long long)L->fault_region.first,
+                     (unsigned long long)L->fault_region.last, list, L->fault_threshold,
+                     L->fault_added);
+        n = 0;
+        for (int c = 0; c < L->nchannels; c++)
+            if (L->fault_channel[c])
+                n += (size_t)snprintf(list + n, sizeof list - n, "%s%s=%ld", n ? " " : "",
+                                      L->channel[c], dec->fault.corrected[c]);
+        imd_out_meta(out, "decode.fault_corrections", "%s", list);
+        imd_out_meta(out, "decode.fault_unchecked", "%ld", dec->fault.unchecked);
+    } else {
+        imd_out_meta(out, "decode.fault_filter", "off");
+    }
+
+    const char *names[IMD_MAX_CHANNELS + 2];
+    char colnames[IMD_MAX_CHANNELS][IMD_NAME_MAX + 8];
+    names[0] = "t_s";
+    for (int c = 0; c < L->nchannels; c++) {
+        snprintf(colnames[c], sizeof colnames[c], "%s_code", L->channel[c]);
+        names[c + 1] = colnames[c];
+    }
+    names[L->nchannels + 1] = "flags";
+    imd_out_header(out, names, (size_t)L->nchannels + 2);
+
+    imd_frame_reader r;
+    imd_frame_reader_init(&r, L, &dec->image, dec->fault_filter);
+    int code[IMD_MAX_CHANNELS], flags[IMD_MAX_CHANNELS];
+    char cell[IMD_MAX_CHANNELS * (IMD_NAME_MAX + 8)];
+    for (uint64_t k = 0; imd_frame_next(&r, code, flags); k++) {
+        imd_out_time(out, k, L->rate_hz);
+        int any = 0;
+        for (int c = 0; c < L->nchannels; c++) {
+            if (code[c] < 0)
+                imd_out_missing(out);
+            else
+                imd_out_int(out, code[c]);
+            any |= flags[c];
+        }
+        if (any) {
+            imd_flags_format(L, flags, cell, sizeof cell);
+            imd_out_text(out, cell);
+        } else {
+            imd_out_missing(out);
+        }
+        imd_out_end_row(out);
+    }
+}

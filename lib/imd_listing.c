@@ -1,0 +1,183 @@
+#include "imd_listing.h"
+
+#include <string.h>
+
+#include "imd_frames.h"
+
+const char imd_eol_words[] = "crlfnul crlf lf cr lfcr";
+const char imd_parity_words[] = "none even odd mark";
+const char imd_damage_words[] = "nonhex short long cut toomany";
+
+imd_status imd_pack_frames(const imd_layout *L, const int *codes, uint64_t nframes, uint8_t *ram,
+                           imd_err *err)
+{
+    imd_frame_geometry g = imd_frame_geometry_of(L);
+    if (nframes > g.frames)
+        return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                           "%llu frames do not fit in the data stream (at most %llu)",
+                           (unsigned long long)nframes, (unsigned long long)g.frames);
+    uint64_t nreadings = nframes * (uint64_t)L->nchannels;
+    for (uint64_t i = 0; i < nreadings; i++)
+        if (codes[i] < 0 || codes[i] > 4095)
+            return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                               "frame %llu, channel %s: code %d is not 0-4095",
+                               (unsigned long long)(i / (uint64_t)L->nchannels),
+                               L->channel[i % (uint64_t)L->nchannels], codes[i]);
+    imd_data_walk walk = {0};
+    uint64_t addr[3];
+    for (uint64_t i = 0;; i += 2) {
+        int a = i < nreadings ? codes[i] : 0;
+        int b = i + 1 < nreadings ? codes[i + 1] : 0;
+        uint8_t bytes[3];
+        imd_pack_pair(a, b, bytes);
+        int k = 0;
+        while (k < 3 && imd_data_next(L, &walk, &addr[k]))
+            k++;
+        for (int j = 0; j < k; j++)
+            ram[addr[j] - L->ram.first] = bytes[j];
+        if (k < 3)
+            break;
+    }
+    return IMD_OK;
+}
+
+imd_listing_style imd_listing_style_f8(void)
+{
+    imd_listing_style s;
+    memset(&s, 0, sizeof s);
+    s.copies = 2;
+    s.eol = IMD_EOL_CRLF_NUL;
+    s.leader = 40;
+    s.fill = 4;
+    s.prompt = 1;
+    s.addr_digits = 4;
+    return s;
+}
+
+/* Characters go out through the terminal: with a parity bit, maybe. */
+typedef struct emitter {
+    FILE *out;
+    imd_parity parity;
+    int failed;
+} emitter;
+
+static void emit(emitter *e, int c)
+{
+    c &= 0x7F;
+    if (e->parity == IMD_PARITY_MARK) {
+        c |= 0x80;
+    } else if (e->parity != IMD_PARITY_NONE) {
+        int ones = __builtin_popcount((unsigned)c);
+        if ((e->parity == IMD_PARITY_EVEN) == (ones % 2 == 1))
+            c |= 0x80;
+    }
+    if (putc(c, e->out) == EOF)
+        e->failed = 1;
+}
+
+static void emit_text(emitter *e, const char *s)
+{
+    while (*s)
+        emit(e, (unsigned char)*s++);
+}
+
+static void emit_eol(emitter *e, imd_eol eol)
+{
+    static const char *const ends[] = {"\r\n", "\r\n", "\n", "\r", "\n\r"};
+    emit_text(e, ends[eol]);
+    if (eol == IMD_EOL_CRLF_NUL)
+        emit(e, 0);
+}
+
+static const imd_damage *damage_at(const imd_listing_style *s, int dump, uint64_t addr)
+{
+    for (int i = 0; i < s->ndamage; i++)
+        if (s->damage[i].dump == dump && s->damage[i].addr == addr)
+            return &s->damage[i];
+    return NULL;
+}
+
+static void emit_leader(emitter *e, const imd_listing_style *s)
+{
+    for (int i = 0; i < s->leader; i++)
+        emit(e, 'R');
+    for (int i = 0; i < s->fill; i++)
+        emit(e, i % 2 ? 0x7F : 0);
+    if (s->leader || s->fill)
+        emit_eol(e, s->eol);
+}
+
+imd_status imd_listing_write(FILE *out, const imd_layout *L, const uint8_t *ram,
+                             const imd_listing_style *s, imd_err *err)
+{
+    imd_range range = s->range;
+    if (range.first == 0 && range.last == 0)
+        range = L->data;
+    if (range.first < L->ram.first || range.last > L->ram.last)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "the dumped range lies outside the memory");
+    if (s->addr_digits < 3 || s->addr_digits > 8 ||
+        (s->addr_digits < 8 && range.last >> (4 * s->addr_digits)))
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "%d address digits cannot show 0x%llX",
+                           s->addr_digits, (unsigned long long)range.last);
+    const char *hex = s->lower ? "0123456789abcdef" : "0123456789ABCDEF";
+    emitter e = {out, s->parity, 0};
+    char text[160];
+
+    emit_leader(&e, s);
+    if (s->title) {
+        emit_text(&e, s->title);
+        emit_eol(&e, s->eol);
+    }
+    for (int d = 1; d <= (s->copies > 0 ? s->copies : 1); d++) {
+        const uint8_t *image = s->images ? s->images[d - 1] : ram;
+        if (s->prompt) {
+            snprintf(text, sizeof text, ">D %0*llX %0*llX", s->addr_digits,
+                     (unsigned long long)range.first, s->addr_digits,
+                     (unsigned long long)range.last);
+            emit_text(&e, text);
+            emit_eol(&e, s->eol);
+        }
+        for (uint64_t a = range.first; a <= range.last && a >= range.first;) {
+            uint64_t end = (a | 15) < range.last ? (a | 15) : range.last;
+            int n = snprintf(text, sizeof text, "%0*llX%s", s->addr_digits, (unsigned long long)a,
+                             s->colon ? ": " : " ");
+            if (s->lower)
+                for (int k = 0; k < n; k++)
+                    if (text[k] >= 'A' && text[k] <= 'F')
+                        text[k] = (char)(text[k] - 'A' + 'a');
+            for (uint64_t b = a; b <= end; b++) {
+                uint8_t v = image[b - L->ram.first];
+                if (b > a)
+                    text[n++] = ' ';
+                text[n++] = hex[v >> 4];
+                text[n++] = hex[v & 15];
+            }
+            text[n] = '\0';
+            const imd_damage *dmg = damage_at(s, d, a);
+            if (dmg) {
+                size_t first_byte = strlen(text) - (size_t)(3 * (end - a) + 2);
+                switch (dmg->kind) {
+                case IMD_DAMAGE_NONHEX: text[first_byte + 1] = 'G'; break;
+                case IMD_DAMAGE_SHORT: memmove(text + first_byte + 1, text + first_byte + 2,
+                                               strlen(text + first_byte + 2) + 1); break;
+                case IMD_DAMAGE_LONG: memmove(text + first_byte + 1, text + first_byte,
+                                              strlen(text + first_byte) + 1); break;
+                case IMD_DAMAGE_CUT: text[strlen(text) - 1] = '\0'; break;
+                case IMD_DAMAGE_TOO_MANY:
+                    for (uint64_t k = end - a + 1; k < 17; k++)
+                        strcat(text, " 00");
+                    break;
+                }
+            }
+            emit_text(&e, text);
+            emit_eol(&e, s->eol);
+            if (end == range.last)
+                break;
+            a = end + 1;
+        }
+    }
+    emit_leader(&e, s);
+    if (e.failed || fflush(out) != 0)
+        return imd_err_set(err, IMD_EIO, NULL, 0, "write failed");
+    return IMD_OK;
+}

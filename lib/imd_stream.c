@@ -1,0 +1,528 @@
+#include "imd_stream.h"
+
+#include <csv.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- writing ---------------------------------------------------------------------------- */
+
+enum { OUT_BUFFER = 1 << 16 };
+
+imd_status imd_out_init(imd_out *out, FILE *fp, const char *name, imd_err *err)
+{
+    memset(out, 0, sizeof *out);
+    out->fp = fp;
+    snprintf(out->name, sizeof out->name, "%s", name ? name : "(standard output)");
+    out->buf = malloc(OUT_BUFFER);
+    if (!out->buf)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    out->cap = OUT_BUFFER;
+    return IMD_OK;
+}
+
+void imd_out_free(imd_out *out)
+{
+    free(out->buf);
+    out->buf = NULL;
+}
+
+static void drain(imd_out *out)
+{
+    if (out->len && fwrite(out->buf, 1, out->len, out->fp) != out->len)
+        out->failed = 1;
+    out->len = 0;
+}
+
+static void put(imd_out *out, const char *s, size_t n)
+{
+    if (out->len + n > out->cap)
+        drain(out);
+    if (n > out->cap) {
+        if (fwrite(s, 1, n, out->fp) != n)
+            out->failed = 1;
+        return;
+    }
+    memcpy(out->buf + out->len, s, n);
+    out->len += n;
+}
+
+static void put_char(imd_out *out, char c)
+{
+    if (out->len == out->cap)
+        drain(out);
+    out->buf[out->len++] = c;
+}
+
+void imd_out_line(imd_out *out, const char *text)
+{
+    put(out, text, strlen(text));
+    put_char(out, '\n');
+}
+
+void imd_out_meta(imd_out *out, const char *key, const char *fmt, ...)
+{
+    char value[4096];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(value, sizeof value, fmt, ap);
+    va_end(ap);
+    put(out, "#@ ", 3);
+    put(out, key, strlen(key));
+    if (value[0]) {
+        put_char(out, ' ');
+        put(out, value, strlen(value));
+    }
+    put_char(out, '\n');
+}
+
+void imd_out_history(imd_out *out, const char *tool, const char *version, const char *args,
+                     const char *summary)
+{
+    char line[4096];
+    snprintf(line, sizeof line, "# %s %s | %s | %s", tool, version, args && *args ? args : "-",
+             summary && *summary ? summary : "-");
+    imd_out_line(out, line);
+}
+
+static void separator(imd_out *out)
+{
+    if (out->fields_in_row++)
+        put_char(out, ',');
+}
+
+void imd_out_header(imd_out *out, const char *const *names, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        imd_out_text(out, names[i]);
+    imd_out_end_row(out);
+}
+
+void imd_out_int(imd_out *out, long value)
+{
+    char tmp[24];
+    int n = 0;
+    unsigned long u = value < 0 ? 0UL - (unsigned long)value : (unsigned long)value;
+    do
+        tmp[n++] = (char)('0' + u % 10);
+    while (u /= 10);
+    if (value < 0)
+        tmp[n++] = '-';
+    separator(out);
+    if (out->len + (size_t)n > out->cap)
+        drain(out);
+    while (n)
+        out->buf[out->len++] = tmp[--n];
+}
+
+int imd_format_double(char *buf, size_t size, double value)
+{
+    int n = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        n = snprintf(buf, size, "%.*g", prec, value);
+        if (strtod(buf, NULL) == value)
+            break;
+    }
+    return n;
+}
+
+void imd_out_double(imd_out *out, double value)
+{
+    if (!isfinite(value)) {
+        imd_out_missing(out);
+        return;
+    }
+    char tmp[32];
+    int n = imd_format_double(tmp, sizeof tmp, value);
+    separator(out);
+    put(out, tmp, (size_t)n);
+}
+
+void imd_out_missing(imd_out *out)
+{
+    separator(out);
+}
+
+void imd_out_text(imd_out *out, const char *text)
+{
+    separator(out);
+    size_t n = strlen(text);
+    if (strpbrk(text, ",\"\r\n") || (n && (text[0] == ' ' || text[n - 1] == ' '))) {
+        drain(out);
+        if (csv_fwrite(out->fp, text, n) != 0)
+            out->failed = 1;
+    } else {
+        put(out, text, n);
+    }
+}
+
+void imd_out_end_row(imd_out *out)
+{
+    put_char(out, '\n');
+    out->fields_in_row = 0;
+}
+
+imd_status imd_out_flush(imd_out *out, imd_err *err)
+{
+    drain(out);
+    if (fflush(out->fp) != 0 || ferror(out->fp))
+        out->failed = 1;
+    if (out->failed)
+        return imd_err_set(err, IMD_EIO, out->name, 0, "write failed: %s",
+                           errno ? strerror(errno) : "error");
+    return IMD_OK;
+}
+
+/* ---- reading ---------------------------------------------------------------------------- */
+
+typedef struct reader {
+    struct csv_parser csv;
+    char *line;
+    size_t line_cap;
+    char *arena; /* the current row's cells, each NUL-terminated */
+    size_t arena_len, arena_cap;
+    size_t *offsets;
+    size_t noffsets, offsets_cap;
+    int row_done;
+    int oom;
+} reader;
+
+static void on_cell(void *s, size_t len, void *data)
+{
+    reader *r = data;
+    if (r->noffsets == r->offsets_cap) {
+        size_t cap = r->offsets_cap ? 2 * r->offsets_cap : 16;
+        size_t *o = realloc(r->offsets, cap * sizeof *o);
+        if (!o) {
+            r->oom = 1;
+            return;
+        }
+        r->offsets = o;
+        r->offsets_cap = cap;
+    }
+    if (r->arena_len + len + 1 > r->arena_cap) {
+        size_t cap = r->arena_cap ? r->arena_cap : 256;
+        while (cap < r->arena_len + len + 1)
+            cap *= 2;
+        char *a = realloc(r->arena, cap);
+        if (!a) {
+            r->oom = 1;
+            return;
+        }
+        r->arena = a;
+        r->arena_cap = cap;
+    }
+    r->offsets[r->noffsets++] = r->arena_len;
+    if (len)
+        memcpy(r->arena + r->arena_len, s, len);
+    r->arena[r->arena_len + len] = '\0';
+    r->arena_len += len + 1;
+}
+
+static void on_row(int c, void *data)
+{
+    (void)c;
+    ((reader *)data)->row_done = 1;
+}
+
+static char *dup_string(const char *s, size_t n)
+{
+    char *d = malloc(n + 1);
+    if (d) {
+        memcpy(d, s, n);
+        d[n] = '\0';
+    }
+    return d;
+}
+
+static int push(void *array_ptr, size_t *n, size_t elem, const void *item)
+{
+    char **array = array_ptr;
+    char *grown = realloc(*array, (*n + 1) * elem);
+    if (!grown)
+        return -1;
+    memcpy(grown + *n * elem, item, elem);
+    *array = grown;
+    (*n)++;
+    return 0;
+}
+
+static void strip_eol(char *s, ssize_t *n)
+{
+    while (*n > 0 && (s[*n - 1] == '\n' || s[*n - 1] == '\r'))
+        s[--*n] = '\0';
+}
+
+static int add_comment(imd_in *in, const char *text, size_t n)
+{
+    char *copy = dup_string(text, n);
+    if (!copy || push(&in->comments, &in->ncomments, sizeof copy, &copy) != 0) {
+        free(copy);
+        return -1;
+    }
+    if (n >= 2 && text[1] == '@') {
+        const char *k = copy + 2;
+        k += strspn(k, " \t");
+        size_t klen = strcspn(k, " \t");
+        const char *v = k + klen;
+        v += strspn(v, " \t");
+        size_t vlen = strlen(v);
+        while (vlen && (v[vlen - 1] == ' ' || v[vlen - 1] == '\t'))
+            vlen--;
+        imd_meta m = {dup_string(k, klen), dup_string(v, vlen)};
+        if (!m.key || !m.value || push(&in->meta, &in->nmeta, sizeof m, &m) != 0) {
+            free(m.key);
+            free(m.value);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Collect the cells of one CSV row, reading as many lines as it spans.
+ * 1: a row; 0: end of input; -1: error. */
+static int read_row(imd_in *in, imd_err *err)
+{
+    reader *r = in->priv;
+    r->arena_len = 0;
+    r->noffsets = 0;
+    r->row_done = 0;
+    in->row_line = 0;
+    for (;;) {
+        ssize_t n = getline(&r->line, &r->line_cap, in->fp);
+        if (n < 0) {
+            if (ferror(in->fp))
+                return imd_err_set(err, IMD_EIO, in->name, in->line, "read failed: %s",
+                                   strerror(errno)), -1;
+            if (csv_fini(&r->csv, on_cell, on_row, r) != 0)
+                return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                                   "unterminated quoted cell"), -1;
+            break;
+        }
+        in->line++;
+        if (memchr(r->line, '\0', (size_t)n))
+            return imd_err_set(err, IMD_EINPUT, in->name, in->line,
+                               "NUL byte: this is not a text stream"), -1;
+        if (!in->row_line) {
+            /* between rows: a '#' line is a comment, a blank line is nothing */
+            if (r->line[0] == '#')
+                continue;
+            if (strspn(r->line, " \t\r\n") == (size_t)n)
+                continue;
+            in->row_line = in->line;
+        }
+        if (csv_parse(&r->csv, r->line, (size_t)n, on_cell, on_row, r) != (size_t)n)
+            return imd_err_set(err, IMD_EINPUT, in->name, in->line, "malformed CSV: %s",
+                               csv_strerror(csv_error(&r->csv))), -1;
+        if (r->oom)
+            return imd_err_set(err, IMD_ENOMEM, in->name, in->line, "out of memory"), -1;
+        if (r->row_done)
+            break;
+    }
+    if (r->oom)
+        return imd_err_set(err, IMD_ENOMEM, in->name, in->line, "out of memory"), -1;
+    if (!r->row_done || r->noffsets == 0)
+        return 0;
+    return 1;
+}
+
+imd_status imd_in_open(imd_in *in, const char *path, imd_err *err)
+{
+    memset(in, 0, sizeof *in);
+    int use_stdin = !path || strcmp(path, "-") == 0;
+    snprintf(in->name, sizeof in->name, "%s", use_stdin ? "(standard input)" : path);
+    reader *r = calloc(1, sizeof *r);
+    if (!r)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    in->priv = r;
+    if (csv_init(&r->csv, CSV_APPEND_NULL) != 0) {
+        imd_in_close(in);
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
+    in->fp = use_stdin ? stdin : fopen(path, "rb");
+    if (!in->fp) {
+        imd_status s = imd_err_set(err, IMD_EIO, in->name, 0, "cannot open: %s", strerror(errno));
+        imd_in_close(in);
+        return s;
+    }
+    in->own_fp = !use_stdin;
+
+    /* the leading '#' lines: provenance and metadata */
+    int c;
+    while ((c = getc(in->fp)) == '#') {
+        ungetc(c, in->fp);
+        ssize_t n = getline(&r->line, &r->line_cap, in->fp);
+        in->line++;
+        strip_eol(r->line, &n);
+        if (add_comment(in, r->line, (size_t)n) != 0) {
+            imd_in_close(in);
+            return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        }
+    }
+    if (c != EOF)
+        ungetc(c, in->fp);
+
+    int got = read_row(in, err);
+    if (got <= 0) {
+        imd_status s = got < 0 ? err->status
+                               : imd_err_set(err, IMD_EINPUT, in->name, in->line,
+                                             "no header row: the stream is empty");
+        imd_in_close(in);
+        return s;
+    }
+    in->cols = calloc(r->noffsets, sizeof *in->cols);
+    if (!in->cols) {
+        imd_in_close(in);
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
+    in->ncols = r->noffsets;
+    for (size_t i = 0; i < in->ncols; i++) {
+        const char *name = r->arena + r->offsets[i];
+        if (!name[0]) {
+            imd_status s = imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                                       "header row: column %zu has no name", i + 1);
+            imd_in_close(in);
+            return s;
+        }
+        for (size_t j = 0; j < i; j++)
+            if (strcmp(in->cols[j], name) == 0) {
+                imd_status s = imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                                           "header row: column '%s' appears twice", name);
+                imd_in_close(in);
+                return s;
+            }
+        in->cols[i] = dup_string(name, strlen(name));
+        if (!in->cols[i]) {
+            imd_in_close(in);
+            return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        }
+    }
+    in->fields = calloc(in->ncols, sizeof *in->fields);
+    if (!in->fields) {
+        imd_in_close(in);
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
+    return IMD_OK;
+}
+
+int imd_in_row(imd_in *in, imd_err *err)
+{
+    reader *r = in->priv;
+    int got = read_row(in, err);
+    if (got <= 0)
+        return got;
+    if (r->noffsets != in->ncols) {
+        imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                    "row has %zu cells, the header has %zu", r->noffsets, in->ncols);
+        return -1;
+    }
+    for (size_t i = 0; i < in->ncols; i++)
+        in->fields[i] = r->arena + r->offsets[i];
+    in->nfields = in->ncols;
+    return 1;
+}
+
+void imd_in_close(imd_in *in)
+{
+    reader *r = in->priv;
+    if (r) {
+        csv_free(&r->csv);
+        free(r->line);
+        free(r->arena);
+        free(r->offsets);
+        free(r);
+    }
+    if (in->own_fp && in->fp)
+        fclose(in->fp);
+    for (size_t i = 0; i < in->ncomments; i++)
+        free(in->comments[i]);
+    free(in->comments);
+    for (size_t i = 0; i < in->nmeta; i++) {
+        free(in->meta[i].key);
+        free(in->meta[i].value);
+    }
+    free(in->meta);
+    for (size_t i = 0; in->cols && i < in->ncols; i++)
+        free(in->cols[i]);
+    free(in->cols);
+    free(in->fields);
+    memset(in, 0, sizeof *in);
+}
+
+int imd_in_col(const imd_in *in, const char *name)
+{
+    for (size_t i = 0; i < in->ncols; i++)
+        if (strcmp(in->cols[i], name) == 0)
+            return (int)i;
+    return -1;
+}
+
+const char *imd_in_meta(const imd_in *in, const char *key)
+{
+    for (size_t i = in->nmeta; i-- > 0;)
+        if (strcmp(in->meta[i].key, key) == 0)
+            return in->meta[i].value;
+    return NULL;
+}
+
+imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missing,
+                         imd_err *err)
+{
+    const char *s = in->fields[col];
+    if (!s[0]) {
+        *missing = 1;
+        *value = NAN;
+        return IMD_OK;
+    }
+    char *end;
+    errno = 0;
+    double x = strtod(s, &end);
+    if (end == s || *end)
+        return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                           "column '%s': '%s' is not a number", in->cols[col], s);
+    if (!isfinite(x))
+        return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                           "column '%s': '%s' is not a finite number", in->cols[col], s);
+    *missing = 0;
+    *value = x;
+    return IMD_OK;
+}
+
+void imd_out_provenance(imd_out *out, const imd_in *in)
+{
+    for (size_t i = 0; i < in->ncomments; i++)
+        imd_out_line(out, in->comments[i]);
+}
+
+void imd_out_time(imd_out *out, uint64_t k, double rate_hz)
+{
+    /* the period as a decimal fraction: step / 10^digits */
+    uint64_t rate = (uint64_t)rate_hz, scale = 1;
+    int digits = 0;
+    if ((double)rate == rate_hz && rate > 0)
+        while (digits < 9 && scale % rate) {
+            scale *= 10;
+            digits++;
+        }
+    if ((double)rate != rate_hz || rate == 0 || scale % rate || k > UINT64_MAX / scale) {
+        imd_out_double(out, (double)k / rate_hz);
+        return;
+    }
+    uint64_t ticks = k * (scale / rate);
+    uint64_t whole = ticks / scale, frac = ticks % scale;
+    char tmp[48];
+    int n = snprintf(tmp, sizeof tmp, "%llu", (unsigned long long)whole);
+    if (frac) {
+        char f[24];
+        snprintf(f, sizeof f, "%0*llu", digits, (unsigned long long)frac);
+        size_t len = strlen(f);
+        while (len && f[len - 1] == '0')
+            f[--len] = '\0';
+        n += snprintf(tmp + n, sizeof tmp - (size_t)n, ".%s", f);
+    }
+    separator(out);
+    put(out, tmp, (size_t)n);
+}

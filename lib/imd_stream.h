@@ -1,0 +1,110 @@
+/* imd_stream: the one stream convention of every imudrop tool (docs/formats.md).
+ *
+ *   # provenance lines, copied in order; each tool appends one history line
+ *   #@ key value          metadata (a later line with the same key wins)
+ *   t_s,p_code,...,flags  one header row; every column name carries its unit
+ *   0,2085,...,           data rows, C locale, numbers that round-trip
+ *
+ * Reading is lenient (CR LF, blank lines, spaces around cells, quoted cells);
+ * writing is strict (LF, no padding, quotes only where CSV needs them).  The
+ * CSV part goes through libcsv; the '#' lines are routed here. */
+#ifndef IMD_STREAM_H
+#define IMD_STREAM_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "imd_err.h"
+
+/* ---- writing ---------------------------------------------------------------------------- */
+
+typedef struct imd_out {
+    FILE *fp;
+    char name[256]; /* for messages */
+    char *buf;
+    size_t len, cap;
+    int fields_in_row;
+    int failed; /* a write failed; reported by imd_out_flush */
+} imd_out;
+
+imd_status imd_out_init(imd_out *out, FILE *fp, const char *name, imd_err *err);
+void imd_out_free(imd_out *out);
+
+/* A whole line, verbatim, and a newline. */
+void imd_out_line(imd_out *out, const char *text);
+/* "#@ key value" */
+void imd_out_meta(imd_out *out, const char *key, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* "# TOOL VERSION | ARGS | SUMMARY": the one history line a tool appends. */
+void imd_out_history(imd_out *out, const char *tool, const char *version, const char *args,
+                     const char *summary);
+void imd_out_header(imd_out *out, const char *const *names, size_t n);
+
+void imd_out_int(imd_out *out, long value);
+/* Shortest decimal that reads back to the same double; a non-finite value
+ * is written as an empty (missing) cell. */
+void imd_out_double(imd_out *out, double value);
+void imd_out_missing(imd_out *out);
+void imd_out_text(imd_out *out, const char *text);
+void imd_out_end_row(imd_out *out);
+
+/* Write what is buffered; IMD_EIO if anything failed on the way. */
+imd_status imd_out_flush(imd_out *out, imd_err *err);
+
+/* Shortest "%.Ng" (N = 1..17) that reads back as `value`; returns the length. */
+int imd_format_double(char *buf, size_t size, double value);
+
+/* ---- reading ---------------------------------------------------------------------------- */
+
+typedef struct imd_meta {
+    char *key;
+    char *value;
+} imd_meta;
+
+typedef struct imd_in {
+    FILE *fp;
+    int own_fp;
+    char name[256];
+    long line; /* lines read so far */
+    char **comments; /* every leading '#' line, verbatim, in order */
+    size_t ncomments;
+    imd_meta *meta; /* the "#@" lines, parsed */
+    size_t nmeta;
+    char **cols; /* header row */
+    size_t ncols;
+    char **fields; /* the current row: ncols C strings, valid until the next call */
+    size_t nfields;
+    long row_line; /* the line the current row starts on */
+    /* private */
+    void *priv;
+} imd_in;
+
+/* Open a stream (path NULL or "-" for stdin) and read its '#' lines and header. */
+imd_status imd_in_open(imd_in *in, const char *path, imd_err *err);
+void imd_in_close(imd_in *in);
+
+/* Next data row: 1 when a row is ready, 0 at the end, -1 on error (err filled). */
+int imd_in_row(imd_in *in, imd_err *err);
+
+/* Column index of `name`, or -1. */
+int imd_in_col(const imd_in *in, const char *name);
+/* Value of the last "#@ key" line, or NULL. */
+const char *imd_in_meta(const imd_in *in, const char *key);
+
+/* Cell `col` of the current row as a number.  An empty cell is missing
+ * (*missing = 1, *value = NAN); a cell that is not a finite number is an
+ * IMD_EINPUT error naming the line and the column. */
+imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missing,
+                         imd_err *err);
+
+/* Copy every provenance and metadata line of `in` to `out`, in order. */
+void imd_out_provenance(imd_out *out, const imd_in *in);
+
+#endif
+
+/* t = k / rate_hz, as the shortest decimal that reads back to the double
+ * k / rate_hz.  Rates whose period is a finite decimal (10 Hz, 20 Hz, 8 Hz...)
+ * take an exact integer path: the exact decimal and the division round to the
+ * same double. */
+void imd_out_time(imd_out *out, uint64_t k, double rate_hz);

@@ -1,0 +1,91 @@
+/* imd_tape: the tape listing (docs/formats.md) into memory images, one per
+ * dump, and their reconciliation into one image of the recorder's memory.
+ *
+ * The parser is a push parser: feed it the listing in chunks of any size.
+ * Its memory is the memory images, not the listing. */
+#ifndef IMD_TAPE_H
+#define IMD_TAPE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "imd_err.h"
+#include "imd_layout.h"
+
+typedef enum imd_line_kind {
+    IMD_LINE_BLANK,
+    IMD_LINE_NOISE,   /* leader, title, anything that is not data */
+    IMD_LINE_PROMPT,  /* the monitor's prompt and command echo: starts a new dump */
+    IMD_LINE_DATA,
+    IMD_LINE_DAMAGED  /* begins as a data line but breaks the grammar */
+} imd_line_kind;
+
+typedef struct imd_line {
+    uint64_t addr;     /* data and (where readable) damaged lines */
+    int nbytes;
+    uint8_t bytes[16];
+    char why[64];      /* damaged lines: the cause */
+} imd_line;
+
+/* Classify one line: 7-bit characters, tape fill removed, no line end.
+ * A data line whose bytes do not all lie in `ram` is damaged. */
+imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram, imd_line *out);
+
+typedef struct imd_damaged {
+    long line;
+    char why[64];
+} imd_damaged;
+
+typedef struct imd_tape {
+    const imd_layout *layout;
+    uint64_t size; /* bytes of ram */
+    int ndumps;
+    uint8_t **value; /* [dump][address - ram.first] */
+    uint8_t **known; /* bit sets, same index */
+    uint8_t *rewritten; /* bit set: a dump wrote one address twice, differently */
+    long lines, data_lines, noise_lines, blank_lines, prompt_lines;
+    imd_damaged *damaged;
+    size_t ndamaged, damaged_cap;
+    char title[96]; /* the first title-like noise line before the data */
+    /* private: the lexer */
+    char buf[512];
+    size_t len;
+    int overlong, after_cr, new_dump_pending, dumps_cap;
+    uint64_t prev_addr;
+} imd_tape;
+
+imd_status imd_tape_init(imd_tape *tape, const imd_layout *layout, imd_err *err);
+imd_status imd_tape_feed(imd_tape *tape, const void *data, size_t n, imd_err *err);
+imd_status imd_tape_finish(imd_tape *tape, imd_err *err);
+void imd_tape_free(imd_tape *tape);
+
+/* ---- reconciliation --------------------------------------------------------------------- */
+
+enum imd_byte_state {
+    IMD_BYTE_MISSING = 0, /* never seen in any dump */
+    IMD_BYTE_OK,          /* seen, and every dump that saw it agrees */
+    IMD_BYTE_VOTED,       /* dumps disagree; a majority decided */
+    IMD_BYTE_SUSPECT      /* dumps disagree with no majority: the first dump's value, marked */
+};
+
+typedef struct imd_range_list {
+    imd_range *r;
+    size_t n, cap;
+    uint64_t total; /* addresses in all ranges */
+} imd_range_list;
+
+typedef struct imd_image {
+    uint64_t first, size; /* the data range */
+    uint8_t *value;
+    uint8_t *state; /* enum imd_byte_state */
+    imd_range_list missing, suspect, voted; /* data bytes only; reserved regions left out */
+} imd_image;
+
+/* Reconcile the dumps address by address over the data range. */
+imd_status imd_tape_reconcile(const imd_tape *tape, imd_image *image, imd_err *err);
+void imd_image_free(imd_image *image);
+
+/* "0x00E0-0x00EF 0x0100" (at most `max` ranges, then "and N more"). */
+void imd_range_list_format(const imd_range_list *list, char *buf, size_t size, size_t max);
+
+#endif

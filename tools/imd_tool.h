@@ -1,0 +1,24 @@
+/* The skeleton every tool shares (GMT-style): parse the option table, answer
+ * --help/--version/--man, and report a failure as one line on stderr with
+ * the documented exit code.  Only tools print; lib/ never does. */
+#ifndef IMD_TOOL_H
+#define IMD_TOOL_H
+
+#include "imd_err.h"
+#include "imd_opt.h"
+
+#define IMD_VERSION "0.1.0"
+
+#define IMD_EXIT_STATUS_COMMON                                                                 \
+    "2 usage error: unknown option, bad option value, too many operands\n"                    \
+    "3 unusable input: malformed or empty stream, bad configuration file\n"                   \
+    "4 I/O failure or out of memory"
+
+/* Parse argv.  Returns -1 when the tool should go on, else the exit code
+ * (0 after --help, --version, --man; IMD_EXIT_USAGE after a bad command line). */
+int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args);
+
+/* Print "tool: FILE:LINE: cause" and return the exit code of err->status. */
+int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err);
+
+#endif
