@@ -338,7 +338,7 @@ imd_status imd_in_open(imd_in *in, const char *path, imd_err *err)
     if (!r)
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     in->priv = r;
-    if (csv_init(&r->csv, CSV_APPEND_NULL) != 0) {
+    if (csv_init(&r->csv, CSV_APPEND_NULL | CSV_STRICT | CSV_STRICT_FINI) != 0) {
         imd_in_close(in);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }

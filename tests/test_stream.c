@@ -1,0 +1,220 @@
+/* The stream convention: writing strictly, reading leniently, provenance. */
+#include <stdlib.h>
+
+#include "imd_stream.h"
+#include "imd_test.h"
+
+static char *write_to_string(void (*fill)(imd_out *), size_t *len)
+{
+    char *buf = NULL;
+    FILE *fp = open_memstream(&buf, len);
+    imd_out out;
+    imd_out_init(&out, fp, "memory", NULL);
+    fill(&out);
+    imd_out_flush(&out, NULL);
+    imd_out_free(&out);
+    fclose(fp);
+    return buf;
+}
+
+static void fill_example(imd_out *out)
+{
+    imd_out_line(out, "# synth 0.1.0 | --seed=1 | made up");
+    imd_out_history(out, "decode", "0.1.0", "--layout=x.ini in.lst", "408 frames");
+    imd_out_meta(out, "rate_hz", "%d", 10);
+    const char *cols[] = {"t_s", "p_code", "flags"};
+    imd_out_header(out, cols, 3);
+    imd_out_time(out, 0, 10);
+    imd_out_int(out, 2085);
+    imd_out_missing(out);
+    imd_out_end_row(out);
+    imd_out_time(out, 3, 10);
+    imd_out_missing(out);
+    imd_out_text(out, "p:M");
+    imd_out_end_row(out);
+    imd_out_double(out, 0.1 + 0.2);
+    imd_out_int(out, -7);
+    imd_out_text(out, "a,b \"c\"");
+    imd_out_end_row(out);
+}
+
+static void test_write(void)
+{
+    size_t len;
+    char *s = write_to_string(fill_example, &len);
+    CHECK_STR(s, "# synth 0.1.0 | --seed=1 | made up\n"
+                 "# decode 0.1.0 | --layout=x.ini in.lst | 408 frames\n"
+                 "#@ rate_hz 10\n"
+                 "t_s,p_code,flags\n"
+                 "0,2085,\n"
+                 "0.3,,p:M\n"
+                 "0.30000000000000004,-7,\"a,b \"\"c\"\"\"\n");
+    free(s);
+}
+
+static void test_format_double(void)
+{
+    char buf[32];
+    const double values[] = {0.1, 1.0 / 3.0, 2.5e-300, 1e22, -0.0, 123456789.123, 5e-324,
+                             1.7976931348623157e308};
+    for (size_t i = 0; i < sizeof values / sizeof values[0]; i++) {
+        imd_format_double(buf, sizeof buf, values[i]);
+        CHECK(strtod(buf, NULL) == values[i]);
+    }
+    imd_format_double(buf, sizeof buf, 0.1);
+    CHECK_STR(buf, "0.1");
+    imd_format_double(buf, sizeof buf, 1.0 / 3.0);
+    CHECK_STR(buf, "0.3333333333333333");
+}
+
+static void fill_times(imd_out *out)
+{
+    /* every k at several rates: the exact path must equal the division */
+    const double rates[] = {10, 20, 8, 3, 7.5, 1000};
+    for (size_t r = 0; r < 6; r++)
+        for (uint64_t k = 0; k < 2000; k += 7) {
+            imd_out_time(out, k, rates[r]);
+            imd_out_end_row(out);
+        }
+}
+
+static void test_time_round_trip(void)
+{
+    size_t len;
+    char *s = write_to_string(fill_times, &len);
+    const double rates[] = {10, 20, 8, 3, 7.5, 1000};
+    char *p = s;
+    int bad = 0;
+    for (size_t r = 0; r < 6; r++)
+        for (uint64_t k = 0; k < 2000; k += 7) {
+            char *end;
+            double t = strtod(p, &end);
+            bad += t != (double)k / rates[r];
+            p = end + 1;
+        }
+    CHECK_INT(bad, 0);
+    CHECK(strncmp(s, "0\n0.7\n1.4\n", 10) == 0);
+    free(s);
+}
+
+static const char *write_file(const char *name, const char *text)
+{
+    static char path[256];
+    snprintf(path, sizeof path, "%s/%s", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", name);
+    FILE *fp = fopen(path, "wb");
+    fputs(text, fp);
+    fclose(fp);
+    return path;
+}
+
+static void test_read(void)
+{
+    const char *path = write_file("imd_test_stream.csv",
+                                  "# decode 0.1.0 | a | b\r\n"
+                                  "#@ rate_hz  10 \r\n"
+                                  "#@ channels p q\r\n"
+                                  "#@ rate_hz 20\r\n"
+                                  "\r\n"
+                                  " t_s , p_code,\"flags\"\r\n"
+                                  "0, 2085 ,\r\n"
+                                  "\r\n"
+                                  "# a comment among the rows\r\n"
+                                  "0.1,,\"p:M\r\nsecond line\"\r\n"
+                                  "0.2,7,x");
+    imd_in in;
+    imd_err err = {0};
+    CHECK_INT(imd_in_open(&in, path, &err), IMD_OK);
+    CHECK_INT(in.ncomments, 4);
+    CHECK_STR(in.comments[0], "# decode 0.1.0 | a | b");
+    CHECK_STR(imd_in_meta(&in, "rate_hz"), "20"); /* the later line wins */
+    CHECK_STR(imd_in_meta(&in, "channels"), "p q");
+    CHECK(imd_in_meta(&in, "nothing") == NULL);
+    CHECK_INT(in.ncols, 3);
+    CHECK_STR(in.cols[0], "t_s");
+    CHECK_INT(imd_in_col(&in, "flags"), 2);
+    CHECK_INT(imd_in_col(&in, "q_code"), -1);
+
+    double x;
+    int missing;
+    CHECK_INT(imd_in_row(&in, &err), 1);
+    CHECK_INT(in.row_line, 7);
+    CHECK_INT(imd_in_double(&in, 1, &x, &missing, &err), IMD_OK);
+    CHECK(!missing && x == 2085);
+    CHECK_INT(imd_in_row(&in, &err), 1);
+    CHECK_INT(in.row_line, 10);
+    CHECK_INT(imd_in_double(&in, 1, &x, &missing, &err), IMD_OK);
+    CHECK(missing);
+    CHECK_STR(in.fields[2], "p:M\r\nsecond line");
+    CHECK_INT(imd_in_row(&in, &err), 1);
+    CHECK_STR(in.fields[2], "x"); /* the last line lacks its end */
+    CHECK_INT(imd_in_row(&in, &err), 0);
+
+    /* provenance copied verbatim, in order */
+    char *buf = NULL;
+    size_t len;
+    FILE *fp = open_memstream(&buf, &len);
+    imd_out out;
+    imd_out_init(&out, fp, "memory", NULL);
+    imd_out_provenance(&out, &in);
+    imd_out_flush(&out, NULL);
+    imd_out_free(&out);
+    fclose(fp);
+    CHECK_STR(buf, "# decode 0.1.0 | a | b\n#@ rate_hz  10 \n#@ channels p q\n#@ rate_hz 20\n");
+    free(buf);
+    imd_in_close(&in);
+}
+
+static void expect_error(const char *text, long line, const char *cause, int at_open)
+{
+    const char *path = write_file("imd_test_bad.csv", text);
+    imd_in in;
+    imd_err err = {0};
+    imd_status s = imd_in_open(&in, path, &err);
+    if (!at_open && s == IMD_OK) {
+        int r;
+        while ((r = imd_in_row(&in, &err)) > 0) {
+            double x;
+            int missing;
+            for (size_t c = 0; c < in.ncols; c++)
+                if (imd_in_double(&in, c, &x, &missing, &err) != IMD_OK) {
+                    r = -1;
+                    break;
+                }
+            if (r < 0)
+                break;
+        }
+        s = r < 0 ? err.status : IMD_OK;
+        imd_in_close(&in);
+    }
+    CHECK_INT(s, IMD_EINPUT);
+    CHECK_INT(err.line, line);
+    if (!strstr(err.msg, cause))
+        fprintf(stderr, "  message was: %s\n", err.msg);
+    CHECK(strstr(err.msg, cause) != NULL);
+}
+
+static void test_read_errors(void)
+{
+    expect_error("", 0, "no header row", 1);
+    expect_error("# only comments\n#@ a b\n", 2, "no header row", 1);
+    expect_error("a,b,a\n1,2,3\n", 1, "appears twice", 1);
+    expect_error("a,,b\n", 1, "no name", 1);
+    expect_error("a,b\n1,2\n1,2,3\n", 3, "3 cells", 0);
+    expect_error("a,b\n1,2\n1\n", 3, "1 cells", 0);
+    expect_error("a,b\n1,x2\n", 2, "'x2' is not a number", 0);
+    expect_error("a,b\n1,nan\n", 2, "not a finite number", 0);
+    expect_error("a,b\n1,inf\n", 2, "not a finite number", 0);
+    expect_error("a,b\n1,1e999\n", 2, "not a finite number", 0);
+    expect_error("a,b\n1,\"2\n", 2, "unterminated", 0);
+    expect_error("a,b\n1,x\"y\n", 2, "malformed CSV", 0);
+}
+
+int main(void)
+{
+    test_write();
+    test_format_double();
+    test_time_round_trip();
+    test_read();
+    test_read_errors();
+    return TEST_REPORT();
+}

@@ -1,0 +1,282 @@
+/* The tape listing grammar (docs/formats.md), line ends, fill and parity,
+ * dumps and their reconciliation. */
+#include <stdlib.h>
+
+#include "imd_tape.h"
+#include "imd_test.h"
+
+static const imd_range ram = {0x0000, 0x13FF};
+
+static imd_line_kind kind_of(const char *s, imd_line *line)
+{
+    return imd_tape_parse_line(s, strlen(s), &ram, line);
+}
+
+static void test_line_grammar(void)
+{
+    imd_line l;
+    CHECK_INT(kind_of("00E0 82 57 DD 81 57 EF 7B 46 DE 81 F8 11 81 F7 DB 80", &l), IMD_LINE_DATA);
+    CHECK_INT(l.addr, 0xE0);
+    CHECK_INT(l.nbytes, 16);
+    CHECK_INT(l.bytes[0], 0x82);
+    CHECK_INT(l.bytes[15], 0x80);
+    /* 3- and 4-digit addresses are the same address */
+    CHECK_INT(kind_of("0E0 82", &l), IMD_LINE_DATA);
+    CHECK_INT(l.addr, 0xE0);
+    CHECK_INT(kind_of("   00E0   82  57   ", &l), IMD_LINE_DATA);
+    CHECK_INT(l.nbytes, 2);
+    /* colon separators, lower case */
+    CHECK_INT(kind_of("00e0: ab cd", &l), IMD_LINE_DATA);
+    CHECK_INT(l.bytes[0], 0xAB);
+    CHECK_INT(kind_of("00E0 :AB", &l), IMD_LINE_DATA);
+    CHECK_INT(kind_of("00E0:AB", &l), IMD_LINE_DATA);
+    /* 8-digit address, within the memory */
+    CHECK_INT(kind_of("000013F0 01 02", &l), IMD_LINE_DATA);
+    CHECK_INT(l.addr, 0x13F0);
+    /* a short line, one byte */
+    CHECK_INT(kind_of("13FF 7A", &l), IMD_LINE_DATA);
+    CHECK_INT(l.nbytes, 1);
+
+    /* not data */
+    CHECK_INT(kind_of("", &l), IMD_LINE_BLANK);
+    CHECK_INT(kind_of("    ", &l), IMD_LINE_BLANK);
+    CHECK_INT(kind_of("RRRRRRRRRRRRRRRR", &l), IMD_LINE_NOISE);
+    CHECK_INT(kind_of("DROP 02  2 OCT 79  1330", &l), IMD_LINE_NOISE);
+    CHECK_INT(kind_of(">D 00E0 13FF", &l), IMD_LINE_PROMPT);
+    CHECK_INT(kind_of("  >", &l), IMD_LINE_PROMPT);
+    CHECK_INT(kind_of("00E0", &l), IMD_LINE_NOISE);          /* an address alone */
+    CHECK_INT(kind_of("E0 82 57", &l), IMD_LINE_NOISE);      /* 2 digits: no address */
+    CHECK_INT(kind_of("123456789 82", &l), IMD_LINE_NOISE);  /* 9 digits: no address */
+    CHECK_INT(kind_of("00E0X 82", &l), IMD_LINE_NOISE);      /* no separator */
+    CHECK_INT(kind_of("1330 OCT", &l), IMD_LINE_NOISE);      /* no hex after the separator */
+    CHECK_INT(kind_of("*** ++ --", &l), IMD_LINE_NOISE);
+
+    /* damaged: each kind */
+    CHECK_INT(kind_of("00E0 82 5G DD", &l), IMD_LINE_DAMAGED);
+    CHECK(strstr(l.why, "byte 2") != NULL);
+    CHECK_INT(kind_of("00E0 82 577 DD", &l), IMD_LINE_DAMAGED);
+    CHECK(strstr(l.why, "3 hex digits") != NULL);
+    CHECK_INT(kind_of("00E0 82 5 DD", &l), IMD_LINE_DAMAGED);
+    CHECK(strstr(l.why, "1 hex digits") != NULL);
+    CHECK_INT(kind_of("00E0 82 57 D", &l), IMD_LINE_DAMAGED); /* cut in the middle of a byte */
+    CHECK_INT(kind_of("00E0 00 01 02 03 04 05 06 07 08 09 0A 0B 0C 0D 0E 0F 10", &l),
+              IMD_LINE_DAMAGED);
+    CHECK(strstr(l.why, "more than 16") != NULL);
+    CHECK_INT(kind_of("1400 00", &l), IMD_LINE_DAMAGED); /* outside the memory */
+    CHECK(strstr(l.why, "outside") != NULL);
+    CHECK_INT(kind_of("13F8 00 01 02 03 04 05 06 07 08", &l), IMD_LINE_DAMAGED); /* runs past */
+    CHECK_INT(kind_of("00E0 82 57 DD:", &l), IMD_LINE_DAMAGED);
+    CHECK_INT(kind_of("00E0 8257", &l), IMD_LINE_DAMAGED);
+}
+
+static imd_layout f8_layout(void)
+{
+    imd_layout L;
+    memset(&L, 0, sizeof L);
+    L.ram = ram;
+    L.data = (imd_range){0x00E0, 0x13FF};
+    L.rate_hz = 10;
+    L.adc_bits = 12;
+    L.nchannels = 8;
+    return L;
+}
+
+/* Feed a listing in chunks of `step` bytes. */
+static void feed(imd_tape *t, const char *text, size_t n, size_t step)
+{
+    for (size_t i = 0; i < n; i += step)
+        imd_tape_feed(t, text + i, n - i < step ? n - i : step, NULL);
+    imd_tape_finish(t, NULL);
+}
+
+static int known(const imd_tape *t, int dump, unsigned addr)
+{
+    return t->known[dump][addr >> 3] >> (addr & 7) & 1;
+}
+
+static void test_line_ends_and_fill(void)
+{
+    static const struct { const char *text; size_t n; long lines, data; } cases[] = {
+        {"00E0 01 02\n00F0 03\n", 0, 2, 2},
+        {"00E0 01 02\r\n00F0 03\r\n", 0, 2, 2},
+        {"00E0 01 02\r00F0 03\r", 0, 2, 2},
+        {"00E0 01 02\n\r00F0 03\n\r", 0, 4, 2},          /* LF CR: an end and an empty line */
+        {"00E0 01 02\r\n\0" "00F0 03\r\n\0", 24, 2, 2},   /* the monitor's CR LF NUL */
+        {"00E0 01 02\n00F0 03", 0, 2, 2},                 /* the last line lacks its end */
+        {"00\x7F" "E0 0\0" "1 02\n00F0 03\n", 22, 2, 2},  /* fill inside a line */
+        {"RRRR\x7F\x7F\0\0\r\n>D 00E0 00F0\r\n00E0 01 02\r\n00F0 03\r\n", 45, 4, 2},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        imd_layout L = f8_layout();
+        for (size_t step = 1; step <= 7; step += 6) { /* chunking must not matter */
+            imd_tape t;
+            imd_tape_init(&t, &L, NULL);
+            size_t n = cases[i].n ? cases[i].n : strlen(cases[i].text);
+            feed(&t, cases[i].text, n, step);
+            if (t.lines != cases[i].lines)
+                fprintf(stderr, "line-end case %zu, chunks of %zu:\n", i, step);
+            CHECK_INT(t.lines, cases[i].lines);
+            CHECK_INT(t.data_lines, cases[i].data);
+            CHECK_INT(t.ndumps, 1);
+            if (t.ndumps != 1) {
+                imd_tape_free(&t);
+                continue;
+            }
+            CHECK(known(&t, 0, 0xE0) && t.value[0][0xE0] == 0x01);
+            CHECK(known(&t, 0, 0xE1) && t.value[0][0xE1] == 0x02);
+            CHECK(known(&t, 0, 0xF0) && t.value[0][0xF0] == 0x03);
+            CHECK(!known(&t, 0, 0xE2));
+            imd_tape_free(&t);
+        }
+    }
+}
+
+static void test_parity(void)
+{
+    /* every byte of the listing with bit 7 set (mark parity), and with even
+     * parity: the masked text is the same listing */
+    const char *plain = "RRR\r\n\0DROP 02\r\n\0>D 00E0 00E1\r\n\0" "00E0 AB CD\r\n\0";
+    size_t n = 32 + 13;
+    char mark[64], even[64];
+    for (size_t i = 0; i < n; i++) {
+        mark[i] = (char)(plain[i] | 0x80);
+        unsigned c = (unsigned char)plain[i];
+        even[i] = (char)(__builtin_popcount(c) % 2 ? c | 0x80 : c);
+    }
+    const char *variants[] = {plain, mark, even};
+    imd_layout L = f8_layout();
+    for (int v = 0; v < 3; v++) {
+        imd_tape t;
+        imd_tape_init(&t, &L, NULL);
+        feed(&t, variants[v], n, 5);
+        CHECK_INT(t.data_lines, 1);
+        CHECK_INT(t.noise_lines, 3);
+        CHECK(t.ndumps == 1 && t.value[0][0xE0] == 0xAB && t.value[0][0xE1] == 0xCD);
+        CHECK_STR(t.title, "DROP 02");
+        imd_tape_free(&t);
+    }
+}
+
+static void test_damaged_lines_reported(void)
+{
+    const char *text = "DROP 10\n00E0 01 02\n00F0 0G 04\n0100 05 06\n0110 7\n";
+    imd_layout L = f8_layout();
+    imd_tape t;
+    imd_tape_init(&t, &L, NULL);
+    feed(&t, text, strlen(text), 4096);
+    CHECK_INT(t.data_lines, 2);
+    CHECK_INT(t.ndamaged, 2);
+    CHECK_INT(t.damaged[0].line, 3);
+    CHECK_INT(t.damaged[1].line, 5);
+    CHECK(!known(&t, 0, 0xF1)); /* none of a damaged line's bytes is guessed */
+    CHECK(!known(&t, 0, 0xF0));
+    CHECK_INT(t.ndumps, 1);
+    imd_tape_free(&t);
+}
+
+static imd_image reconcile_text(const char *text, imd_tape *t, const imd_layout *L)
+{
+    imd_tape_init(t, L, NULL);
+    feed(t, text, strlen(text), 4096);
+    imd_image img;
+    imd_tape_reconcile(t, &img, NULL);
+    return img;
+}
+
+static int state_at(const imd_image *img, unsigned addr)
+{
+    return img->state[addr - img->first];
+}
+
+static int value_at(const imd_image *img, unsigned addr)
+{
+    return img->value[addr - img->first];
+}
+
+static void test_reconcile(void)
+{
+    imd_layout L = f8_layout();
+    imd_tape t;
+    /* two dumps: agree, one-sided, two-way conflict; a new dump at a falling address */
+    imd_image img = reconcile_text("00E0 01 02 03\n00F0 09\n00E0 01 02 FF 04\n", &t, &L);
+    CHECK_INT(t.ndumps, 2);
+    CHECK_INT(state_at(&img, 0xE0), IMD_BYTE_OK);
+    CHECK_INT(value_at(&img, 0xE1), 0x02);
+    CHECK_INT(state_at(&img, 0xE2), IMD_BYTE_SUSPECT);
+    CHECK_INT(value_at(&img, 0xE2), 0x03); /* the first dump's value, marked */
+    CHECK_INT(state_at(&img, 0xE3), IMD_BYTE_OK); /* seen by the copy only */
+    CHECK_INT(value_at(&img, 0xE3), 0x04);
+    CHECK_INT(state_at(&img, 0xF0), IMD_BYTE_OK); /* seen by the main dump only */
+    CHECK_INT(state_at(&img, 0xE4), IMD_BYTE_MISSING);
+    CHECK_INT(img.suspect.total, 1);
+    CHECK_INT(img.suspect.r[0].first, 0xE2);
+    CHECK_INT(img.missing.total, 0x1400 - 0xE0 - 5);
+    imd_image_free(&img);
+    imd_tape_free(&t);
+
+    /* three dumps: majority, and a tie among those that know */
+    img = reconcile_text(">D\n00E0 01 02\n>D\n00E0 01 03\n>D\n00E0 07 03\n", &t, &L);
+    CHECK_INT(t.ndumps, 3);
+    CHECK_INT(state_at(&img, 0xE0), IMD_BYTE_VOTED);
+    CHECK_INT(value_at(&img, 0xE0), 0x01);
+    CHECK_INT(state_at(&img, 0xE1), IMD_BYTE_VOTED);
+    CHECK_INT(value_at(&img, 0xE1), 0x03);
+    CHECK_INT(img.voted.total, 2);
+    imd_image_free(&img);
+    imd_tape_free(&t);
+
+    img = reconcile_text(">D\n00E0 01\n>D\n00E0 02\n>D\n00F0 05\n", &t, &L);
+    CHECK_INT(t.ndumps, 3);
+    CHECK_INT(state_at(&img, 0xE0), IMD_BYTE_SUSPECT); /* 2 of 3 know it, and differ */
+    imd_image_free(&img);
+    imd_tape_free(&t);
+
+    /* a command echo starts a new dump even when the address climbs */
+    img = reconcile_text("00E0 01\n>D 00F0 00FF\n00F0 02\n", &t, &L);
+    CHECK_INT(t.ndumps, 2);
+    imd_image_free(&img);
+    imd_tape_free(&t);
+
+    /* a dump that writes one address twice with different bytes: suspect */
+    img = reconcile_text("00E0 01 02 03\n00E1 09\n", &t, &L);
+    CHECK_INT(t.ndumps, 1);
+    CHECK_INT(state_at(&img, 0xE1), IMD_BYTE_SUSPECT);
+    imd_image_free(&img);
+    imd_tape_free(&t);
+
+    /* reserved bytes never count as missing or conflicting */
+    L.reserved[0] = (imd_range){0x0100, 0x13FF};
+    L.nreserved = 1;
+    img = reconcile_text("00E0 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00\n"
+                         "00F0 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00 00\n"
+                         "0100 AA\n0100 BB\n",
+                         &t, &L);
+    CHECK_INT(img.missing.total, 0);
+    CHECK_INT(img.suspect.total, 0);
+    imd_image_free(&img);
+    imd_tape_free(&t);
+}
+
+static void test_range_format(void)
+{
+    imd_range_list list = {0};
+    imd_range r[3] = {{0x800, 0x803}, {0x900, 0x900}, {0xA00, 0xA01}};
+    list.r = r;
+    list.n = 3;
+    char buf[128];
+    imd_range_list_format(&list, buf, sizeof buf, 8);
+    CHECK_STR(buf, "0x0800-0x0803 0x0900 0x0A00-0x0A01");
+    imd_range_list_format(&list, buf, sizeof buf, 1);
+    CHECK_STR(buf, "0x0800-0x0803 and 2 more");
+}
+
+int main(void)
+{
+    test_line_grammar();
+    test_line_ends_and_fill();
+    test_parity();
+    test_damaged_lines_reported();
+    test_reconcile();
+    test_range_format();
+    return TEST_REPORT();
+}
