@@ -73,8 +73,8 @@ static long total_corrections(const imd_decode *dec)
 void imd_decode_summary(const imd_decode *dec, char *buf, size_t size)
 {
     snprintf(buf, size,
-             "%llu frames, %d dumps, %zu damaged lines, %llu conflicting bytes, %llu missing "
-             "bytes, %ld readings missing, %ld suspect, %ld fault corrections",
+             "frames=%llu dumps=%d damaged_lines=%zu conflicting_bytes=%llu missing_bytes=%llu "
+             "readings_missing=%ld readings_suspect=%ld fault_corrections=%ld",
              (unsigned long long)dec->geometry.frames, dec->tape.ndumps, dec->tape.ndamaged,
              (unsigned long long)dec->image.suspect.total,
              (unsigned long long)dec->image.missing.total, dec->readings_missing,

@@ -61,7 +61,7 @@ static void print_summary(const imd_decode *dec, const char *name)
                 t->damaged[i].why);
     }
     char ranges[1024];
-    fprintf(stderr, "decode: %d dumps, %llu frames, %llu trailing bytes\n", t->ndumps,
+    fprintf(stderr, "decode: dumps: %d, frames: %llu, trailing bytes: %llu\n", t->ndumps,
             (unsigned long long)dec->geometry.frames,
             (unsigned long long)dec->geometry.trailing_bytes);
     const struct { const char *what; const imd_range_list *list; } lists[] = {
