@@ -192,23 +192,52 @@ static void option_label(const imd_opt *o, char *buf, size_t size)
         snprintf(buf, size, "    --%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
 }
 
+/* Write words of text[0..n) filling lines to `width`, continuation lines
+ * indented by `indent`; the first line starts at column `col`. */
+static void wrap(FILE *out, const char *text, size_t n, int col, int indent, int width)
+{
+    size_t i = 0;
+    while (i < n) {
+        while (i < n && text[i] == ' ')
+            i++;
+        size_t w = i;
+        while (w < n && text[w] != ' ')
+            w++;
+        int len = (int)(w - i);
+        if (len == 0)
+            break;
+        if (col > indent && col + 1 + len > width) {
+            fprintf(out, "\n%*s", indent, "");
+            col = indent;
+        } else if (col > indent) {
+            fputc(' ', out);
+            col++;
+        }
+        fprintf(out, "%.*s", len, text + i);
+        col += len;
+        i = w;
+    }
+}
+
 void imd_help_write(FILE *out, const imd_tool_doc *doc)
 {
     fprintf(out, "Usage: %s %s\n%s\n\n", doc->name, doc->synopsis, doc->purpose);
     /* --help shows the first paragraph of the description; the man page has it all */
     const char *para_end = strstr(doc->description, "\n\n");
     int first = para_end ? (int)(para_end - doc->description) : (int)strlen(doc->description);
-    fprintf(out, "%.*s\n\nOptions:\n", (int)first, doc->description);
-    char label[96];
+    wrap(out, doc->description, (size_t)first, 0, 0, 79);
+    fputs("\n\nOptions:\n", out);
+    char label[96], text[512];
     for (int i = 0; i < doc->nopts; i++) {
         const imd_opt *o = &doc->opts[i];
         option_label(o, label, sizeof label);
-        fprintf(out, "  %-30s %s", label, o->help);
-        if (o->deflt)
-            fprintf(out, " [default: %s]", o->deflt);
+        int col = fprintf(out, "  %-28s ", label);
+        snprintf(text, sizeof text, "%s%s%s%s", o->help, o->deflt ? " [default: " : "",
+                 o->deflt ? o->deflt : "", o->deflt ? "]" : "");
+        wrap(out, text, strlen(text), col, 31, 79);
         fputc('\n', out);
     }
-    fprintf(out, "  %-30s %s\n  %-30s %s\n  %-30s %s\n", "-h, --help", "print this help and exit",
+    fprintf(out, "  %-28s %s\n  %-28s %s\n  %-28s %s\n", "-h, --help", "print this help and exit",
             "    --version", "print the version and exit", "    --man",
             "print the man page (roff) and exit");
     fprintf(out, "\nExit status:\n");
@@ -276,7 +305,7 @@ void imd_man_write(FILE *out, const imd_tool_doc *doc)
         fputc('\n', out);
         roff_text(out, o->help, strlen(o->help));
         if (o->deflt) {
-            fputs(" Default: ", out);
+            fputs(". Default: ", out);
             roff_text(out, o->deflt, strlen(o->deflt));
             fputc('.', out);
         }

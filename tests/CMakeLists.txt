@@ -63,3 +63,10 @@ imd_cli(encode_too_many_frames 3 --one-line --stderr "408 frames do not fit" -- 
 imd_cli(encode_bad_eol 2 --one-line --stderr "option '--eol': 'xyz' is not one of" -- encode --eol xyz)
 imd_cli(encode_bad_damage 2 --one-line --stderr "option '--damage'" -- encode --damage 1:0x10:weird)
 imd_cli(encode_help 0 --stdout-has "Usage: encode" -- encode --help)
+
+# Documentation examples run as tests: every page with ```console blocks.
+foreach(page decode encode formats)
+  add_test(NAME doc_${page} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/doc_examples.sh docs/${page}.md)
+  set_tests_properties(doc_${page} PROPERTIES ENVIRONMENT
+    "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
+endforeach()
