@@ -42,7 +42,7 @@ imd_status imd_decode_read(imd_decode *dec, const imd_layout *layout, int fault_
     dec->geometry = r.geometry;
     int code[IMD_MAX_CHANNELS], flags[IMD_MAX_CHANNELS];
     while (imd_frame_next(&r, code, flags))
-        for (int c = 0; c < layout->nchannels; c++) {
+        for (int c = 0; !r.clean && c < layout->nchannels; c++) {
             dec->readings_missing += (flags[c] & IMD_FLAG_MISSING) != 0;
             dec->readings_suspect += (flags[c] & IMD_FLAG_SUSPECT) != 0;
             dec->readings_voted += (flags[c] & IMD_FLAG_VOTED) != 0;
@@ -95,16 +95,22 @@ void imd_flags_format(const imd_layout *L, const int *flags, char *buf, size_t s
         {IMD_FLAG_MISSING, 'M'}, {IMD_FLAG_SUSPECT, 'S'}, {IMD_FLAG_VOTED, 'V'},
         {IMD_FLAG_FAULT, 'F'}};
     size_t n = 0;
-    buf[0] = '\0';
     for (int c = 0; c < L->nchannels; c++) {
         if (!flags[c])
             continue;
-        n += (size_t)snprintf(buf + n, size - n, "%s%s:", n ? " " : "", L->channel[c]);
-        for (size_t k = 0; k < sizeof letters / sizeof letters[0] && n + 1 < size; k++)
+        size_t len = strlen(L->channel[c]);
+        if (n + len + 7 > size) /* "name:" + four letters + separator */
+            break;
+        if (n)
+            buf[n++] = ' ';
+        memcpy(buf + n, L->channel[c], len);
+        n += len;
+        buf[n++] = ':';
+        for (size_t k = 0; k < sizeof letters / sizeof letters[0]; k++)
             if (flags[c] & letters[k].bit)
                 buf[n++] = letters[k].letter;
-        buf[n] = '\0';
     }
+    buf[n] = '\0';
 }
 
 void imd_decode_write(const imd_decode *dec, imd_out *out, const char *source)

@@ -36,27 +36,27 @@ void imd_frame_reader_init(imd_frame_reader *r, const imd_layout *layout, const 
     r->image = image;
     r->fault_filter = fault_filter;
     r->geometry = imd_frame_geometry_of(layout);
+    for (int c = 0; c < layout->nchannels; c++)
+        if (layout->fault_channel[c])
+            r->fault_index[r->nfault++] = c;
 }
 
-static int state_flags(int state)
-{
-    switch (state) {
-    case IMD_BYTE_MISSING: return IMD_FLAG_MISSING;
-    case IMD_BYTE_SUSPECT: return IMD_FLAG_SUSPECT;
-    case IMD_BYTE_VOTED: return IMD_FLAG_VOTED;
-    default: return 0;
-    }
-}
+static const int state_flags[4] = {
+    [IMD_BYTE_MISSING] = IMD_FLAG_MISSING, [IMD_BYTE_OK] = 0,
+    [IMD_BYTE_VOTED] = IMD_FLAG_VOTED, [IMD_BYTE_SUSPECT] = IMD_FLAG_SUSPECT};
 
 /* The next byte of the data stream. */
 static int read_byte(imd_frame_reader *r, int *value, int *flags, int *in_region)
 {
-    uint64_t a;
-    if (!imd_data_next(r->layout, &r->walk, &a))
-        return 0;
+    if (!r->in_run || r->run_next > r->run_last) {
+        if (!imd_data_run(r->layout, &r->walk, &r->run_next, &r->run_last))
+            return 0;
+        r->in_run = 1;
+    }
+    uint64_t a = r->run_next++;
     uint64_t i = a - r->image->first;
     *value = r->image->value[i];
-    *flags = state_flags(r->image->state[i]);
+    *flags = state_flags[r->image->state[i] & 3];
     *in_region = a >= r->layout->fault_region.first && a <= r->layout->fault_region.last;
     return 1;
 }
@@ -70,11 +70,26 @@ static void next_reading(imd_frame_reader *r, int *code, int *flags, int *in_reg
         *in_region = r->b_in_region;
         return;
     }
-    int v0 = 0, v1 = 0, v2 = 0, f0 = IMD_FLAG_MISSING, f1 = IMD_FLAG_MISSING, f2, r0 = 0, r1 = 0,
-        r2;
-    read_byte(r, &v0, &f0, &r0);
-    read_byte(r, &v1, &f1, &r1);
-    if (read_byte(r, &v2, &f2, &r2)) {
+    int v0 = 0, v1 = 0, v2 = 0, f0 = IMD_FLAG_MISSING, f1 = IMD_FLAG_MISSING, f2 = 0, r0 = 0,
+        r1 = 0, r2 = 0, have2;
+    if (r->in_run && r->run_next + 2 <= r->run_last) {
+        /* the common case: the pair's three bytes lie in one run */
+        uint64_t a = r->run_next, i = a - r->image->first;
+        const uint8_t *v = r->image->value + i, *st = r->image->state + i;
+        v0 = v[0], v1 = v[1], v2 = v[2];
+        f0 = state_flags[st[0] & 3], f1 = state_flags[st[1] & 3], f2 = state_flags[st[2] & 3];
+        const imd_range *fr = &r->layout->fault_region;
+        r0 = a >= fr->first && a <= fr->last;
+        r1 = a + 1 >= fr->first && a + 1 <= fr->last;
+        r2 = a + 2 >= fr->first && a + 2 <= fr->last;
+        r->run_next += 3;
+        have2 = 1;
+    } else {
+        read_byte(r, &v0, &f0, &r0);
+        read_byte(r, &v1, &f1, &r1);
+        have2 = read_byte(r, &v2, &f2, &r2);
+    }
+    if (have2) {
         r->have_b = 1;
         r->b_flags = f1 | f2;
         r->b_code = r->b_flags & IMD_FLAG_MISSING ? -1 : (v1 & 0xF) << 8 | v2;
@@ -103,10 +118,55 @@ int imd_fault_check(const imd_layout *L, int *reference, int *have_reference, in
     return code;
 }
 
+/* The common case of a whole frame: its bytes lie in one run, all clean,
+ * outside the fault region.  Returns 0 when the frame is not such a one. */
+static int clean_frame(imd_frame_reader *r, int *code, int *flags)
+{
+    const imd_layout *L = r->layout;
+    uint64_t nbytes = (uint64_t)L->nchannels / 2 * 3;
+    if (r->have_b || L->nchannels % 2 || !r->in_run || r->run_next + nbytes - 1 > r->run_last)
+        return 0;
+    uint64_t a = r->run_next, i = a - r->image->first;
+    if (a + nbytes - 1 >= L->fault_region.first && a <= L->fault_region.last)
+        return 0;
+    const uint8_t *v = r->image->value + i, *st = r->image->state + i;
+    uint64_t k = 0, word, ok_word = 0x0101010101010101ULL * IMD_BYTE_OK;
+    for (; k + 8 <= nbytes; k += 8) {
+        memcpy(&word, st + k, 8);
+        if (word != ok_word)
+            return 0;
+    }
+    for (; k < nbytes; k++)
+        if (st[k] != IMD_BYTE_OK)
+            return 0;
+    for (int c = 0; c < L->nchannels; c += 2, v += 3) {
+        code[c] = v[0] << 4 | v[1] >> 4;
+        code[c + 1] = (v[1] & 0xF) << 8 | v[2];
+        flags[c] = flags[c + 1] = 0;
+    }
+    if (r->fault_filter) /* outside the region: every fault channel's reading is a reference */
+        for (int f = 0; f < r->nfault; f++) {
+            r->reference[r->fault_index[f]] = code[r->fault_index[f]];
+            r->have_reference[r->fault_index[f]] = 1;
+        }
+    r->run_next += nbytes;
+    return 1;
+}
+
 int imd_frame_next(imd_frame_reader *r, int *code, int *flags)
 {
     if (r->frame >= r->geometry.frames)
         return 0;
+    if (r->in_run && r->run_next > r->run_last) {
+        if (!imd_data_run(r->layout, &r->walk, &r->run_next, &r->run_last))
+            r->in_run = 0;
+    } else if (!r->in_run) {
+        r->in_run = imd_data_run(r->layout, &r->walk, &r->run_next, &r->run_last);
+    }
+    if ((r->clean = clean_frame(r, code, flags)) != 0) {
+        r->frame++;
+        return 1;
+    }
     const imd_layout *L = r->layout;
     for (int c = 0; c < L->nchannels; c++) {
         int in_region;

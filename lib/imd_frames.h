@@ -45,7 +45,12 @@ typedef struct imd_frame_reader {
     int fault_filter;
     imd_frame_geometry geometry;
     uint64_t frame;        /* the next frame's index */
-    imd_data_walk walk;    /* through the data stream */
+    imd_data_walk walk;    /* through the data stream, a run at a time */
+    uint64_t run_next, run_last; /* the current run: next address to read, its last */
+    int in_run;
+    int clean;             /* the last frame had no flag at all */
+    int nfault;            /* the fault channels, by index */
+    int fault_index[IMD_MAX_CHANNELS];
     int have_b;            /* the second reading of the current triple is pending */
     int b_code, b_flags, b_in_region;
     int reference[IMD_MAX_CHANNELS]; /* the fault filter's last good reading */

@@ -315,3 +315,15 @@ int imd_data_next(const imd_layout *L, imd_data_walk *w, uint64_t *addr)
     }
     return 0;
 }
+
+int imd_data_run(const imd_layout *L, imd_data_walk *w, uint64_t *first, uint64_t *last)
+{
+    if (!imd_data_next(L, w, first))
+        return 0;
+    /* the run ends before the next reserved region, or at the end of the data */
+    *last = L->data.last;
+    if (w->next_reserved < L->nreserved && L->reserved[w->next_reserved].first - 1 < *last)
+        *last = L->reserved[w->next_reserved].first - 1;
+    w->addr = *last + 1; /* addresses have at most 8 hex digits: no overflow */
+    return 1;
+}

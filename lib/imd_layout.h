@@ -56,6 +56,10 @@ typedef struct imd_data_walk {
 
 int imd_data_next(const imd_layout *layout, imd_data_walk *walk, uint64_t *addr);
 
+/* The same walk a run at a time: the next contiguous data addresses
+ * [*first, *last].  Returns 0 at the end. */
+int imd_data_run(const imd_layout *layout, imd_data_walk *walk, uint64_t *first, uint64_t *last);
+
 /* Parse "0x0800-0x09FF" (or decimal, or a single address). */
 int imd_parse_range(const char *s, imd_range *range);
 

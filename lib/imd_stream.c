@@ -101,21 +101,57 @@ void imd_out_header(imd_out *out, const char *const *names, size_t n)
     imd_out_end_row(out);
 }
 
-void imd_out_int(imd_out *out, long value)
+/* Decimal digits of u into buf (no terminator); returns their count.
+ * printf is the bottleneck of a large decode, so the hot path avoids it. */
+static int format_uint(char *buf, uint64_t u)
 {
-    char tmp[24];
+    char tmp[20];
     int n = 0;
-    unsigned long u = value < 0 ? 0UL - (unsigned long)value : (unsigned long)value;
     do
         tmp[n++] = (char)('0' + u % 10);
     while (u /= 10);
+    for (int i = 0; i < n; i++)
+        buf[i] = tmp[n - 1 - i];
+    return n;
+}
+
+static const char two_digits[] = "00010203040506070809101112131415161718192021222324252627282930"
+                                 "31323334353637383940414243444546474849505152535455565758596061"
+                                 "6263646566676869707172737475767778798081828384858687888990919293"
+                                 "949596979899";
+
+void imd_out_int(imd_out *out, long value)
+{
+    if (value >= 0 && value < 10000) { /* codes: straight into the buffer */
+        if (out->len + 6 > out->cap)
+            drain(out);
+        char *b = out->buf + out->len;
+        int n = 0;
+        if (out->fields_in_row++)
+            b[n++] = ',';
+        unsigned v = (unsigned)value;
+        if (v >= 100) {
+            if (v >= 1000)
+                b[n++] = two_digits[2 * (v / 100)];
+            b[n++] = two_digits[2 * (v / 100) + 1];
+            v %= 100;
+            b[n++] = two_digits[2 * v];
+            b[n++] = two_digits[2 * v + 1];
+        } else {
+            if (v >= 10)
+                b[n++] = two_digits[2 * v];
+            b[n++] = two_digits[2 * v + 1];
+        }
+        out->len += (size_t)n;
+        return;
+    }
+    char tmp[24];
+    int n = 0;
     if (value < 0)
         tmp[n++] = '-';
+    n += format_uint(tmp + n, value < 0 ? 0UL - (unsigned long)value : (unsigned long)value);
     separator(out);
-    if (out->len + (size_t)n > out->cap)
-        drain(out);
-    while (n)
-        out->buf[out->len++] = tmp[--n];
+    put(out, tmp, (size_t)n);
 }
 
 int imd_format_double(char *buf, size_t size, double value)
@@ -499,29 +535,41 @@ void imd_out_provenance(imd_out *out, const imd_in *in)
 
 void imd_out_time(imd_out *out, uint64_t k, double rate_hz)
 {
-    /* the period as a decimal fraction: step / 10^digits */
-    uint64_t rate = (uint64_t)rate_hz, scale = 1;
-    int digits = 0;
-    if ((double)rate == rate_hz && rate > 0)
-        while (digits < 9 && scale % rate) {
-            scale *= 10;
-            digits++;
+    if (rate_hz != out->time_rate || out->time_scale == 0 || k != out->time_k + 1) {
+        /* the period as a decimal fraction: step / 10^digits */
+        uint64_t rate = (uint64_t)rate_hz, scale = 1;
+        if ((double)rate == rate_hz && rate > 0)
+            while (scale < 1000000000 && scale % rate)
+                scale *= 10;
+        if ((double)rate != rate_hz || rate == 0 || scale % rate || k > UINT64_MAX / scale) {
+            out->time_scale = 0;
+            imd_out_double(out, (double)k / rate_hz);
+            return;
         }
-    if ((double)rate != rate_hz || rate == 0 || scale % rate || k > UINT64_MAX / scale) {
-        imd_out_double(out, (double)k / rate_hz);
-        return;
+        out->time_rate = rate_hz;
+        out->time_scale = scale;
+        out->time_step = scale / rate;
+        out->time_whole = k * out->time_step / scale;
+        out->time_frac = k * out->time_step % scale;
+    } else { /* the next frame */
+        out->time_frac += out->time_step;
+        while (out->time_frac >= out->time_scale) {
+            out->time_frac -= out->time_scale;
+            out->time_whole++;
+        }
     }
-    uint64_t ticks = k * (scale / rate);
-    uint64_t whole = ticks / scale, frac = ticks % scale;
+    out->time_k = k;
     char tmp[48];
-    int n = snprintf(tmp, sizeof tmp, "%llu", (unsigned long long)whole);
-    if (frac) {
+    int n = format_uint(tmp, out->time_whole);
+    if (out->time_frac) {
+        /* the fraction's digits, zero-padded: those of scale + frac after its leading 1 */
         char f[24];
-        snprintf(f, sizeof f, "%0*llu", digits, (unsigned long long)frac);
-        size_t len = strlen(f);
-        while (len && f[len - 1] == '0')
-            f[--len] = '\0';
-        n += snprintf(tmp + n, sizeof tmp - (size_t)n, ".%s", f);
+        int len = format_uint(f, out->time_scale + out->time_frac);
+        while (f[len - 1] == '0')
+            len--;
+        tmp[n++] = '.';
+        memcpy(tmp + n, f + 1, (size_t)len - 1);
+        n += len - 1;
     }
     separator(out);
     put(out, tmp, (size_t)n);

@@ -26,6 +26,9 @@ typedef struct imd_out {
     size_t len, cap;
     int fields_in_row;
     int failed; /* a write failed; reported by imd_out_flush */
+    /* imd_out_time's last value, so that the next frame's time is one addition */
+    uint64_t time_k, time_whole, time_frac, time_step, time_scale;
+    double time_rate;
 } imd_out;
 
 imd_status imd_out_init(imd_out *out, FILE *fp, const char *name, imd_err *err);
