@@ -36,12 +36,26 @@ imd_status imd_decode_read(imd_decode *dec, const imd_layout *layout, int fault_
     if ((s = imd_tape_reconcile(&dec->tape, &dec->image, err)) != IMD_OK)
         return s;
 
-    /* a first pass over the frames counts what the header must report */
+    /* A first pass over the frames counts what the header must report.  It
+     * can stop after the last frame that holds a flagged byte or lies in the
+     * fault region: after that no reading is flagged or corrected. */
     imd_frame_reader r;
     imd_frame_reader_init(&r, layout, &dec->image, fault_filter);
     dec->geometry = r.geometry;
+    uint64_t last_frame = 0;
+    const imd_range_list *lists[] = {&dec->image.missing, &dec->image.suspect, &dec->image.voted};
+    for (int i = 0; i < 3; i++)
+        if (lists[i]->n) {
+            uint64_t f = imd_frame_of_address(layout, lists[i]->r[lists[i]->n - 1].last);
+            last_frame = f > last_frame ? f : last_frame;
+        }
+    if (fault_filter) {
+        uint64_t f = imd_frame_of_address(layout, layout->fault_region.last);
+        last_frame = f > last_frame ? f : last_frame;
+    }
+    last_frame++; /* with an odd channel count a pair's second reading opens the next frame */
     int code[IMD_MAX_CHANNELS], flags[IMD_MAX_CHANNELS];
-    while (imd_frame_next(&r, code, flags))
+    while (r.frame <= last_frame && imd_frame_next(&r, code, flags))
         for (int c = 0; !r.clean && c < layout->nchannels; c++) {
             dec->readings_missing += (flags[c] & IMD_FLAG_MISSING) != 0;
             dec->readings_suspect += (flags[c] & IMD_FLAG_SUSPECT) != 0;

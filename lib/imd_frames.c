@@ -28,6 +28,17 @@ imd_frame_geometry imd_frame_geometry_of(const imd_layout *layout)
     return g;
 }
 
+uint64_t imd_frame_of_address(const imd_layout *L, uint64_t addr)
+{
+    if (addr < L->data.first)
+        return 0;
+    uint64_t offset = addr - L->data.first; /* in the byte stream: less the reserved bytes */
+    for (int i = 0; i < L->nreserved && L->reserved[i].first <= addr; i++)
+        offset -= (addr <= L->reserved[i].last ? addr : L->reserved[i].last + 1) - L->reserved[i].first;
+    uint64_t reading = offset / 3 * 2 + (offset % 3 == 2);
+    return reading / (uint64_t)L->nchannels;
+}
+
 void imd_frame_reader_init(imd_frame_reader *r, const imd_layout *layout, const imd_image *image,
                            int fault_filter)
 {

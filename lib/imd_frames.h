@@ -34,6 +34,11 @@ typedef struct imd_frame_geometry {
 
 imd_frame_geometry imd_frame_geometry_of(const imd_layout *layout);
 
+/* The frame that holds the reading built from the data byte at `addr` (its
+ * first reading, when two share the byte).  A reserved address gives the
+ * frame of the next data byte. */
+uint64_t imd_frame_of_address(const imd_layout *layout, uint64_t addr);
+
 typedef struct imd_fault_stats {
     long corrected[IMD_MAX_CHANNELS]; /* readings corrected, per channel */
     long unchecked; /* readings in the region with no reference yet: left as read */

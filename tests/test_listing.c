@@ -144,6 +144,32 @@ static void test_damage_healed_and_not(void)
     CHECK_INT(dec.readings_missing, want);
     CHECK(imd_decode_partial(&dec));
     imd_decode_free(&dec);
+
+    /* after the fault region too: the header's count must still see it */
+    imd_damage late[] = {{1, 0x1200, IMD_DAMAGE_LONG}, {2, 0x1200, IMD_DAMAGE_SHORT}};
+    s.damage = late;
+    CHECK_INT(round_trip(&layout, truth, &s, 1, &dec, NULL), IMD_OK);
+    CHECK_INT(compare(&dec, truth, &missing, &flagged), 0);
+    CHECK_INT(dec.image.missing.total, 16);
+    CHECK(missing >= 10);
+    CHECK_INT(dec.readings_missing, missing);
+    imd_decode_free(&dec);
+}
+
+static void test_frame_of_address(void)
+{
+    imd_layout L = layout;
+    CHECK_INT(imd_frame_of_address(&L, 0x00E0), 0);
+    CHECK_INT(imd_frame_of_address(&L, 0x00E0 + 11), 0);
+    CHECK_INT(imd_frame_of_address(&L, 0x00E0 + 12), 1);
+    CHECK_INT(imd_frame_of_address(&L, 0x13FF), 407);
+    CHECK_INT(imd_frame_of_address(&L, 0x0000), 0);
+    L.reserved[0] = (imd_range){0x00E4, 0x00EF}; /* 12 bytes out: everything moves a frame */
+    L.nreserved = 1;
+    CHECK_INT(imd_frame_of_address(&L, 0x00F0 + 12), 1);
+    CHECK_INT(imd_frame_of_address(&L, 0x00E8), 0);
+    CHECK_INT(imd_frame_of_address(&L, 0x00F0 + 7), 0);
+    CHECK_INT(imd_frame_of_address(&L, 0x00F0 + 8), 1);
 }
 
 static void test_conflicting_copies(void)
@@ -263,6 +289,7 @@ int main(void)
     setup();
     test_variants();
     test_damage_healed_and_not();
+    test_frame_of_address();
     test_conflicting_copies();
     test_faults_through_listing();
     test_large_layout();

@@ -1,0 +1,182 @@
+/* Benchmark of decode (docs/performance.md): prints wall time, throughput
+ * and peak memory for
+ *   - a large listing: a 26 MiB memory with 8-digit addresses, ~100 MB of text,
+ *   - xxd -r on the same listing, the reference the target is set against,
+ *   - the F8 listing of a drop: 5 KiB of memory, main dump and copy.
+ * Usage: bench_decode DECODE [WORKDIR]   (xxd is looked up on PATH) */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include <fcntl.h>
+
+#include "imd_frames.h"
+#include "imd_listing.h"
+
+typedef struct run {
+    double wall_s;
+    double peak_rss_mb;
+    int status;
+} run;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Run argv with stdout and stderr to /dev/null; the child's own peak RSS. */
+static run run_once(char *const argv[])
+{
+    run r = {0};
+    double t0 = now();
+    pid_t pid = fork();
+    if (pid == 0) {
+        int null = open("/dev/null", O_WRONLY);
+        dup2(null, 1);
+        dup2(null, 2);
+        execvp(argv[0], argv);
+        _exit(127);
+    }
+    int status;
+    struct rusage ru;
+    wait4(pid, &status, 0, &ru);
+    r.wall_s = now() - t0;
+    r.peak_rss_mb = (double)ru.ru_maxrss / 1024.0;
+    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+static run best_of(int n, char *const argv[])
+{
+    run best = run_once(argv);
+    for (int i = 1; i < n; i++) {
+        run r = run_once(argv);
+        if (r.wall_s < best.wall_s)
+            best = r;
+    }
+    return best;
+}
+
+static int write_file(const char *path, const char *text)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return -1;
+    fputs(text, fp);
+    return fclose(fp);
+}
+
+static const char *layout_text(const char *ram, const char *data)
+{
+    static char text[1024];
+    snprintf(text, sizeof text,
+             "[memory]\nram = %s\ndata = %s\nreserved =\n"
+             "[scan]\nrate_hz = 10\nadc_bits = 12\nchannels = p q r ax ay az dp spare\n"
+             "mux = 8 9 10 11 12 13 14 15\n"
+             "[fault]\nregion = 0x0800-0x09FF\nchannels = r ax az\nthreshold_counts = 160\n"
+             "added_counts = 256\n",
+             ram, data);
+    return text;
+}
+
+/* A listing of smooth signals filling the layout's data. */
+static int make_listing(const char *layout_path, const char *listing_path, int copies,
+                        int digits)
+{
+    imd_layout L;
+    imd_err err = {0};
+    if (imd_layout_read(&L, layout_path, &err) != IMD_OK) {
+        fprintf(stderr, "bench: %s\n", err.msg);
+        return -1;
+    }
+    uint64_t frames = imd_frame_geometry_of(&L).frames;
+    int *codes = malloc(sizeof(int) * frames * 8);
+    uint8_t *ram = calloc(L.ram.last - L.ram.first + 1, 1);
+    for (uint64_t k = 0; k < frames; k++)
+        for (int c = 0; c < 8; c++)
+            codes[k * 8 + (uint64_t)c] = (int)(2048 + 1500 * __builtin_sin(0.01 * (double)k + c)) & 4095;
+    imd_pack_frames(&L, codes, frames, ram, NULL);
+    imd_listing_style style = imd_listing_style_f8();
+    style.copies = copies;
+    style.addr_digits = digits;
+    FILE *fp = fopen(listing_path, "wb");
+    int rc = fp && imd_listing_write(fp, &L, ram, &style, NULL) == IMD_OK ? 0 : -1;
+    if (fp)
+        fclose(fp);
+    free(codes);
+    free(ram);
+    return rc;
+}
+
+static double file_mb(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return 0;
+    fseek(fp, 0, SEEK_END);
+    double mb = (double)ftell(fp) / 1e6;
+    fclose(fp);
+    return mb;
+}
+
+static void row(const char *what, double mb, run r, int repeats)
+{
+    double wall = r.wall_s / repeats;
+    printf("%-44s %9.3f %9.4f %9.1f %11.1f %6d\n", what, mb, wall, mb / wall, r.peak_rss_mb,
+           r.status);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_decode DECODE [WORKDIR]\n");
+        return 2;
+    }
+    char *decode = argv[1];
+    const char *dir = argc > 2 ? argv[2] : "/tmp";
+    char big_layout[512], big[512], f8_layout[512], f8[512];
+    snprintf(big_layout, sizeof big_layout, "%s/bench-big.ini", dir);
+    snprintf(big, sizeof big, "%s/bench-big.lst", dir);
+    snprintf(f8_layout, sizeof f8_layout, "%s/bench-f8.ini", dir);
+    snprintf(f8, sizeof f8, "%s/bench-f8.lst", dir);
+    if (write_file(big_layout, layout_text("0x00000000-0x01FFFFFF", "0x00000000-0x019FFFFF")) ||
+        write_file(f8_layout, layout_text("0x0000-0x13FF", "0x00E0-0x13FF")) ||
+        make_listing(big_layout, big, 1, 8) || make_listing(f8_layout, f8, 2, 4)) {
+        fprintf(stderr, "bench: cannot write the inputs in %s\n", dir);
+        return 1;
+    }
+    printf("%-44s %9s %9s %9s %11s %6s\n", "run", "input_MB", "wall_s", "MB_per_s",
+           "peak_RSS_MB", "status");
+    char *dec_big[] = {decode, "-q", "-l", big_layout, big, NULL};
+    run d = best_of(3, dec_big);
+    row("decode, 26 MiB memory, 8-digit addresses", file_mb(big), d, 1);
+    char *xxd[] = {"xxd", "-r", big, "/dev/null", NULL};
+    run x = best_of(3, xxd);
+    row("xxd -r, the same listing", file_mb(big), x, 1);
+
+    /* the drop listing is small: time 50 runs together */
+    char *dec_f8[] = {decode, "-q", "-l", f8_layout, f8, NULL};
+    double t0 = now();
+    run f = {0};
+    for (int i = 0; i < 50; i++) {
+        run r = run_once(dec_f8);
+        f.peak_rss_mb = r.peak_rss_mb > f.peak_rss_mb ? r.peak_rss_mb : f.peak_rss_mb;
+        f.status |= r.status;
+    }
+    f.wall_s = now() - t0;
+    row("decode, F8 drop listing (5 KiB memory, 2 dumps)", file_mb(f8), f, 50);
+    if (x.status == 0 && x.wall_s > 0)
+        printf("decode throughput / xxd -r throughput: %.2f (target: 2 or more)\n",
+               x.wall_s / d.wall_s);
+    remove(big);
+    remove(f8);
+    remove(big_layout);
+    remove(f8_layout);
+    return d.status == 0 && f.status == 0 ? 0 : 1;
+}
