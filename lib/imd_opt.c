@@ -63,6 +63,7 @@ imd_status imd_args_parse(const imd_tool_doc *doc, int argc, char **argv, imd_ar
         }
         if (strcmp(a, "--") == 0) {
             only_operands = 1;
+            history_append(args, "--", NULL); /* the history must re-run as given */
             continue;
         }
         if (a[1] == '-') {
