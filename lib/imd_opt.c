@@ -161,25 +161,31 @@ imd_status imd_arg_long(const imd_tool_doc *doc, const imd_args *args, const cha
     return IMD_OK;
 }
 
+int imd_word_index(const char *words, const char *w, size_t len)
+{
+    int index = 0;
+    for (const char *c = words; *c; index++) {
+        size_t n = strcspn(c, " ");
+        if (n == len && strncmp(c, w, len) == 0)
+            return index;
+        c += n;
+        c += strspn(c, " ");
+    }
+    return -1;
+}
+
 imd_status imd_arg_choice(const imd_tool_doc *doc, const imd_args *args, const char *name,
                           const char *choices, int *out, imd_err *err)
 {
     const char *s = imd_arg_str(doc, args, name);
     if (!s)
         return IMD_OK;
-    size_t n = strlen(s);
-    int index = 0;
-    for (const char *c = choices; *c; index++) {
-        size_t w = strcspn(c, " ");
-        if (w == n && strncmp(c, s, n) == 0) {
-            *out = index;
-            return IMD_OK;
-        }
-        c += w;
-        c += strspn(c, " ");
-    }
-    return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not one of: %s", name,
-                       s, choices);
+    int index = imd_word_index(choices, s, strlen(s));
+    if (index < 0)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not one of: %s",
+                           name, s, choices);
+    *out = index;
+    return IMD_OK;
 }
 
 /* ---- help and man page ---------------------------------------------------------------- */

@@ -62,6 +62,9 @@ imd_status imd_arg_double(const imd_tool_doc *doc, const imd_args *args, const c
 imd_status imd_arg_long(const imd_tool_doc *doc, const imd_args *args, const char *name,
                         long lo, long hi, long *out, imd_err *err);
 
+/* Index of the word w[0..len) among space-separated `words`, or -1. */
+int imd_word_index(const char *words, const char *w, size_t len);
+
 /* Pick one of the words in `choices` (space-separated); returns its index. */
 imd_status imd_arg_choice(const imd_tool_doc *doc, const imd_args *args, const char *name,
                           const char *choices, int *out, imd_err *err);

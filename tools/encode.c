@@ -96,15 +96,8 @@ static imd_status parse_damage(const char *list, imd_damage *damage, int max, in
             addr < 0)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--damage': '%s' is not DUMP:ADDR:KIND", item);
-        int k = 0;
-        const char *w = imd_damage_words;
-        size_t len = strlen(kind);
-        while (*w && !(strncmp(w, kind, len) == 0 && (w[len] == ' ' || !w[len]))) {
-            w += strcspn(w, " ");
-            w += *w == ' ';
-            k++;
-        }
-        if (!*w)
+        int k = imd_word_index(imd_damage_words, kind, strlen(kind));
+        if (k < 0)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--damage': '%s' is not one of: %s", kind,
                                imd_damage_words);
