@@ -7,6 +7,9 @@ add_library(imudrop STATIC
   imd_frames.c
   imd_decode.c
   imd_listing.c
+  imd_curve.c
+  imd_flags.c
+  imd_calib.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})
 target_link_libraries(imudrop PUBLIC ${CSV_LIBRARY} PkgConfig::INIH PkgConfig::GSL PkgConfig::FFTW3 m)

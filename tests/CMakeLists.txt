@@ -1,8 +1,9 @@
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
-foreach(t frames tape stream layout listing opt)
+foreach(t frames tape stream layout listing opt curve calib)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
-  target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}")
+  target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}"
+    IMD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME unit_${t} COMMAND test_${t})
 endforeach()
 
@@ -70,3 +71,23 @@ foreach(page decode encode formats)
   set_tests_properties(doc_${page} PROPERTIES ENVIRONMENT
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 endforeach()
+
+# calib
+set(TINYSET --set tests/data/tinyset/tiny-set.ini)
+set(TINYSETS "--set tests/data/tinyset/tiny-set.ini") # inside sh -c strings
+imd_cli(calib_tiny 1 --stdout calib_tiny.csv --stderr "p      converted 6, missing 0, saturated 1, out of range 1" -- calib ${TINYSET} tests/data/codes-edge.csv)
+imd_cli(calib_dp_zero 1 --stdout-has "#@ calib.dp_zero_V 0.5 (given)" -- calib -q ${TINYSET} --dp-zero 0.5 tests/data/codes-edge.csv)
+imd_cli(calib_dp_zero_from 1 --stdout-has "calib.dp_zero_V 1.7 (mean of 8 readings of tests/data/codes-edge.csv)" -- calib -q ${TINYSET} --dp-zero-from tests/data/codes-edge.csv tests/data/codes-edge.csv)
+imd_cli(calib_demo 0 --stdout calib_demo.csv -- sh -c "decode -q drops/demo/demo.lst | calib -q")
+imd_cli(calib_lost 1 --stdout-has ",,,,,,,,r:M ax:M ay:M az:M dp:M spare:M" -- sh -c "decode -q -l tests/data/tiny-layout.ini tests/data/tiny-lost.lst | calib -q")
+imd_cli(calib_not_decoded 3 --one-line --stderr "no '#@ channels' and '#@ mux' metadata" -- sh -c "grep -v '^#@' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_no_column 3 --one-line --stderr "no column 'spare_code'" -- sh -c "cut -d, -f1-5,7 tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_bad_code 3 --one-line --stderr "(standard input):7: column 'ax_code': '2548.5' is not a code 0-4095" -- sh -c "sed 's/^0.1,1,1548,2548,/0.1,1,1548,2548.5,/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_bad_flags 3 --one-line --stderr "flags: 'oops' is not CHANNEL:LETTERS" -- sh -c "sed 's/,p:F$/,oops/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_no_sensor 3 --one-line --stderr "no [channel q]" -- sh -c "decode -q drops/demo/demo.lst | calib ${TINYSETS}")
+imd_cli(calib_bad_set 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown section or key" -- calib --set tests/data/bad-layout.ini tests/data/codes-edge.csv)
+imd_cli(calib_missing_set 4 --one-line --stderr "cannot open calibration set" -- calib --set tests/data/nonexistent.ini tests/data/codes-edge.csv)
+imd_cli(calib_both_zeros 2 --one-line --stderr "not both" -- calib --dp-zero 0 --dp-zero-from x tests/data/codes-edge.csv)
+imd_cli(calib_empty 3 --one-line --stderr "no header row" -- calib ${TINYSET})
+imd_cli(calib_unknown_option 2 --one-line --stderr "unknown option '--frobnicate'" -- calib --frobnicate)
+imd_cli(calib_help 0 --stdout-has "Usage: calib [OPTION]... [STREAM]" -- calib --help)
