@@ -8,3 +8,10 @@ add_custom_target(bench
   DEPENDS bench_decode decode
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")
+
+add_executable(bench_calib bench_calib.c)
+target_link_libraries(bench_calib PRIVATE imudrop)
+add_custom_target(bench_calib_run
+  COMMAND bench_calib $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
+  DEPENDS bench_calib calib USES_TERMINAL)
+add_dependencies(bench bench_calib_run)

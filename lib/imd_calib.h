@@ -36,7 +36,7 @@ typedef struct imd_sensor {
 
 typedef struct imd_calib_set {
     char path[512];
-    char name[64];                 /* "post-trial", from the file */
+    char name[160];                /* "post-trial", from the file */
     double zero_code[IMD_MUX_MAX]; /* Table C4.9, by multiplexer channel; NAN where none */
     double mV_per_code[IMD_MUX_MAX];
     int nsensors;

@@ -156,12 +156,12 @@ void imd_out_int(imd_out *out, long value)
 
 int imd_format_double(char *buf, size_t size, double value)
 {
-    int n = 0;
-    for (int prec = 15; prec <= 17; prec++) {
-        n = snprintf(buf, size, "%.*g", prec, value);
-        if (strtod(buf, NULL) == value)
-            break;
-    }
+    /* 15 significant digits when they read back to the same double (0.1, not
+     * 0.10000000000000001), else 17, which always do; 16 is not tried: it
+     * seldom helps and costs another printf and strtod on every number */
+    int n = snprintf(buf, size, "%.15g", value);
+    if (strtod(buf, NULL) != value)
+        n = snprintf(buf, size, "%.17g", value);
     return n;
 }
 

@@ -45,8 +45,8 @@ void imd_out_history(imd_out *out, const char *tool, const char *version, const 
 void imd_out_header(imd_out *out, const char *const *names, size_t n);
 
 void imd_out_int(imd_out *out, long value);
-/* Shortest decimal that reads back to the same double; a non-finite value
- * is written as an empty (missing) cell. */
+/* A decimal that reads back to the same double (imd_format_double); a
+ * non-finite value is written as an empty (missing) cell. */
 void imd_out_double(imd_out *out, double value);
 void imd_out_missing(imd_out *out);
 void imd_out_text(imd_out *out, const char *text);
@@ -55,7 +55,7 @@ void imd_out_end_row(imd_out *out);
 /* Write what is buffered; IMD_EIO if anything failed on the way. */
 imd_status imd_out_flush(imd_out *out, imd_err *err);
 
-/* Shortest "%.Ng" (N = 1..17) that reads back as `value`; returns the length. */
+/* "%.15g" when that reads back as `value`, else "%.17g"; returns the length. */
 int imd_format_double(char *buf, size_t size, double value);
 
 /* ---- reading ---------------------------------------------------------------------------- */
@@ -106,7 +106,7 @@ void imd_out_provenance(imd_out *out, const imd_in *in);
 
 #endif
 
-/* t = k / rate_hz, as the shortest decimal that reads back to the double
+/* t = k / rate_hz, as a decimal that reads back to the double
  * k / rate_hz.  Rates whose period is a finite decimal (10 Hz, 20 Hz, 8 Hz...)
  * take an exact integer path: the exact decimal and the division round to the
  * same double. */

@@ -64,7 +64,7 @@ static void test_format_double(void)
     imd_format_double(buf, sizeof buf, 0.1);
     CHECK_STR(buf, "0.1");
     imd_format_double(buf, sizeof buf, 1.0 / 3.0);
-    CHECK_STR(buf, "0.3333333333333333");
+    CHECK_STR(buf, "0.33333333333333331"); /* 15 digits do not read back: 17 */
 }
 
 static void fill_times(imd_out *out)
