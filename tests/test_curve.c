@@ -53,6 +53,18 @@ static void test_nodes_monotone_inverse(const char *file)
                     fprintf(stderr, "  %s: input %.17g gave output %.17g, back %.17g\n", file, x, y, x2);
             }
     }
+    /* and calib's own direction, input(output), between its nodes */
+    for (int d = 0; d < 2; d++) {
+        const imd_branch *b = &c.branch[d];
+        for (size_t i = 0; i + 1 < b->n; i++)
+            for (int k = 1; k < 20; k++) {
+                double y = b->out_sorted[i] + (b->out_sorted[i + 1] - b->out_sorted[i]) * k / 20.0, x;
+                imd_branch_input(b, y, &x);
+                double lo = fmin(b->in_by_out[i], b->in_by_out[i + 1]),
+                       hi = fmax(b->in_by_out[i], b->in_by_out[i + 1]);
+                overshoot += !(x >= lo && x <= hi);
+            }
+    }
     CHECK_INT(bad_nodes, 0);
     CHECK_INT(overshoot, 0);
     CHECK_INT(inverse, 0);
