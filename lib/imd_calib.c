@@ -1,7 +1,8 @@
 #include "imd_calib.h"
 
+#include "imd_ini.h"
+
 #include <errno.h>
-#include <ini.h>
 #include <libgen.h>
 #include <math.h>
 #include <stdlib.h>
@@ -13,7 +14,6 @@
 
 typedef struct set_ctx {
     imd_calib_set *set;
-    FILE *fp;
     long line;
     char dir[512];
     char daq[512];
@@ -21,14 +21,6 @@ typedef struct set_ctx {
     int failed;
 } set_ctx;
 
-static char *read_line(char *str, int num, void *stream)
-{
-    set_ctx *ctx = stream;
-    char *s = fgets(str, num, ctx->fp);
-    if (s)
-        ctx->line++;
-    return s;
-}
 
 /* dir/name into dst; -1 when it does not fit. */
 static int join_path(char *dst, size_t size, const char *dir, const char *name)
@@ -195,12 +187,10 @@ imd_status imd_calib_read(imd_calib_set *set, const char *path, imd_err *err)
     char copy[512];
     snprintf(copy, sizeof copy, "%s", path);
     snprintf(ctx.dir, sizeof ctx.dir, "%s", dirname(copy));
-    ctx.fp = fopen(path, "r");
-    if (!ctx.fp)
+    int rc = imd_ini_parse(path, handle, &ctx, &ctx.line);
+    if (rc < 0)
         return imd_err_set(err, IMD_EIO, path, 0, "cannot open calibration set: %s",
                            strerror(errno));
-    int rc = ini_parse_stream(read_line, &ctx, handle, &ctx);
-    fclose(ctx.fp);
     imd_status s = IMD_OK;
     if (ctx.failed)
         s = err->status;

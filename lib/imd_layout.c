@@ -1,7 +1,8 @@
 #include "imd_layout.h"
 
+#include "imd_ini.h"
+
 #include <errno.h>
-#include <ini.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,10 +28,9 @@ int imd_parse_range(const char *s, imd_range *range)
     return 0;
 }
 
-/* inih does not tell the handler its line, so the reader counts lines. */
+/* The parse state; imd_ini_parse keeps `line` at the line being handled. */
 typedef struct parse_ctx {
     imd_layout *layout;
-    FILE *fp;
     const char *path;
     long line;
     imd_err *err;
@@ -46,14 +46,6 @@ enum {
     SEEN_RESERVED = 1 << 10
 };
 
-static char *read_line(char *str, int num, void *stream)
-{
-    parse_ctx *ctx = stream;
-    char *s = fgets(str, num, ctx->fp);
-    if (s)
-        ctx->line++;
-    return s;
-}
 
 static int fail(parse_ctx *ctx, const char *fmt, const char *a, const char *b)
 {
@@ -259,11 +251,9 @@ imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err)
 {
     memset(layout, 0, sizeof *layout);
     parse_ctx ctx = {.layout = layout, .path = path, .err = err};
-    ctx.fp = fopen(path, "r");
-    if (!ctx.fp)
+    int rc = imd_ini_parse(path, handle, &ctx, &ctx.line);
+    if (rc < 0)
         return imd_err_set(err, IMD_EIO, path, 0, "cannot open layout: %s", strerror(errno));
-    int rc = ini_parse_stream(read_line, &ctx, handle, &ctx);
-    fclose(ctx.fp);
     if (ctx.failed)
         return err ? err->status : IMD_EINPUT;
     if (rc != 0)

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static int imd_test_passed, imd_test_failed;
@@ -55,6 +56,21 @@ static int imd_test_passed, imd_test_failed;
                     #got, g_, w_, (double)(tol));                                              \
         }                                                                                      \
     } while (0)
+
+/* Write `text` to a file named `name` in $TMPDIR (or /tmp); returns its path,
+ * valid until the next call. */
+static inline const char *imd_test_file(const char *name, const char *text)
+{
+    static char path[512];
+    const char *dir = getenv("TMPDIR");
+    snprintf(path, sizeof path, "%s/%s", dir ? dir : "/tmp", name);
+    FILE *fp = fopen(path, "wb");
+    if (fp) {
+        fputs(text, fp);
+        fclose(fp);
+    }
+    return path;
+}
 
 #define TEST_REPORT()                                                                          \
     (printf("%s: %d passed, %d failed\n", __FILE__, imd_test_passed, imd_test_failed),         \

@@ -6,12 +6,7 @@
 
 static const char *write_file(const char *text)
 {
-    static char path[256];
-    snprintf(path, sizeof path, "%s/imd_test_layout.ini", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
-    FILE *fp = fopen(path, "w");
-    fputs(text, fp);
-    fclose(fp);
-    return path;
+    return imd_test_file("imd_test_layout.ini", text);
 }
 
 static void test_f8_layout(void)

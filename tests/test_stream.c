@@ -99,12 +99,7 @@ static void test_time_round_trip(void)
 
 static const char *write_file(const char *name, const char *text)
 {
-    static char path[256];
-    snprintf(path, sizeof path, "%s/%s", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", name);
-    FILE *fp = fopen(path, "wb");
-    fputs(text, fp);
-    fclose(fp);
-    return path;
+    return imd_test_file(name, text);
 }
 
 static void test_read(void)
