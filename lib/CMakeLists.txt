@@ -11,6 +11,8 @@ add_library(imudrop STATIC
   imd_flags.c
   imd_ini.c
   imd_spectrum.c
+  imd_table.c
+  imd_fftspec.c
   imd_calib.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})

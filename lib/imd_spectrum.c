@@ -90,7 +90,7 @@ void imd_spectrum_compute(imd_fft *f, const double *x, double fs, imd_window win
         int edge = k == 0 || (n % 2 == 0 && k == n / 2); /* no mirror image */
         double c = (edge ? 1.0 : 2.0) / ((double)n * gain);
         s->A[k] = c * re;
-        s->B[k] = -c * im;
+        s->B[k] = -c * im + 0.0; /* + 0.0: no "-0" at the edges, where im is 0 */
         s->F[k] = hypot(s->A[k], s->B[k]);
         s->P[k] = (edge ? 1.0 : 2.0) * (re * re + im * im) / ((double)n * fs * power);
         if (k >= 1 && s->F[k] > fmax)
@@ -127,7 +127,9 @@ int imd_spectrum_peaks(const imd_spectrum *s, int max, imd_peak *peaks)
         if (!(s->F[k] > left && s->F[k] >= right) || s->F[k] <= 0)
             continue;
         imd_peak p = {(double)k * s->df, s->F[k], k};
-        if (left > 0 && right > 0) { /* a parabola through the log amplitudes */
+        /* a parabola through the log amplitudes; not for a tone on its bin, whose
+         * neighbours are rounding noise */
+        if (left > 1e-6 * s->F[k] && right > 1e-6 * s->F[k]) {
             double a = log(left), b = log(s->F[k]), c = log(right), d = a - 2 * b + c;
             if (d < 0) {
                 double delta = 0.5 * (a - c) / d;
@@ -154,6 +156,8 @@ int imd_spectrum_peaks(const imd_spectrum *s, int max, imd_peak *peaks)
             at--;
         }
     }
+    while (found > 1 && peaks[found - 1].amplitude < 1e-6 * peaks[0].amplitude)
+        found--; /* rounding noise beside a clean tone is no mode */
     return found;
 }
 

@@ -60,9 +60,11 @@ typedef struct imd_peak {
 
 /* The strongest local maxima of F at k >= 1, strongest first.  The frequency
  * is refined by a parabola through the log amplitudes of the peak bin and its
- * neighbours (offset delta bins); the amplitude is the peak bin's divided by
+ * neighbours (offset delta bins; not when a neighbour is below 1e-6 of the
+ * peak: a tone on its bin); the amplitude is the peak bin's divided by
  * the window's response at delta (sinc for the uniform window, sinc/(1 -
- * delta^2) for Hann).  Returns how many were found (at most max). */
+ * delta^2) for Hann).  Peaks below 1e-6 of the strongest (rounding noise)
+ * are left out.  Returns how many were found (at most max). */
 int imd_spectrum_peaks(const imd_spectrum *s, int max, imd_peak *peaks);
 
 /* The share of the record's variance (k >= 1) at frequencies of at least

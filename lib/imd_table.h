@@ -1,0 +1,36 @@
+/* imd_table: a whole stream in memory, for the tools that need every sample
+ * at once (a Fourier transform does).  The cells are kept as read, so that
+ * columns a tool does not change pass through to the byte. */
+#ifndef IMD_TABLE_H
+#define IMD_TABLE_H
+
+#include <stddef.h>
+
+#include "imd_stream.h"
+
+typedef struct imd_table {
+    imd_in in;       /* the provenance, metadata and header, still held */
+    size_t nrows;
+    char *arena;     /* every cell, NUL-terminated */
+    size_t arena_len, arena_cap;
+    size_t *cell;    /* nrows * in.ncols offsets into arena */
+    long *line;      /* the line each row starts on */
+    size_t cap_cells, cap_lines;
+} imd_table;
+
+imd_status imd_table_read(imd_table *t, const char *path, imd_err *err);
+void imd_table_free(imd_table *t);
+
+const char *imd_table_cell(const imd_table *t, size_t row, size_t col);
+
+/* A column as numbers: empty cells are NAN and counted in *missing;
+ * anything else that is not a finite number is IMD_EINPUT naming the line. */
+imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t *missing,
+                             imd_err *err);
+
+/* The time column t_s: present, every cell a number, strictly increasing,
+ * uniformly spaced to within 1e-6 of a step.  *rate is 1 / step (or the
+ * stream's "#@ rate_hz" when it agrees). */
+imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_err *err);
+
+#endif
