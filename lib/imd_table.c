@@ -100,18 +100,25 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
     imd_status s = imd_table_numbers(t, (size_t)c, times, &missing, err);
     if (s)
         return s;
-    double step = (times[t->nrows - 1] - times[0]) / (double)(t->nrows - 1);
-    for (size_t r = 0; r < t->nrows; r++) {
+    char a[32], b[32];
+    for (size_t r = 0; r < t->nrows; r++) { /* order first: its message is the clearer */
         if (isnan(times[r]))
             return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r], "t_s is missing");
-        if (r && !(times[r] > times[r - 1]))
+        if (r && !(times[r] > times[r - 1])) {
+            imd_format_double(a, sizeof a, times[r]);
+            imd_format_double(b, sizeof b, times[r - 1]);
             return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
-                               "t_s %.17g does not follow %.17g: times must increase", times[r],
-                               times[r - 1]);
-        if (fabs(times[r] - (times[0] + (double)r * step)) > 1e-6 * step)
-            return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
-                               "t_s %.17g is off the uniform step of %.17g s", times[r], step);
+                               "t_s %s does not follow %s: times must increase", a, b);
+        }
     }
+    double step = (times[t->nrows - 1] - times[0]) / (double)(t->nrows - 1);
+    for (size_t r = 0; r < t->nrows; r++)
+        if (fabs(times[r] - (times[0] + (double)r * step)) > 1e-6 * step) {
+            imd_format_double(a, sizeof a, times[r]);
+            imd_format_double(b, sizeof b, step);
+            return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
+                               "t_s %s is off the uniform step of %s s", a, b);
+        }
     *rate = 1 / step;
     const char *meta = imd_in_meta(&t->in, "rate_hz");
     if (meta) {

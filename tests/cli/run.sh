@@ -9,6 +9,7 @@
 #   --stdout-has TEXT  standard output contains TEXT;
 #   --one-line      standard error is exactly one line (the rule for every failure);
 #   --quiet         standard error is empty.
+# The command may use "$IMD_WORK", a scratch folder of its own.
 set -u
 name=$1 want=$2
 shift 2
@@ -30,7 +31,9 @@ cd "$IMD_SOURCE_DIR" || exit 2
 PATH=$IMD_TOOLS_DIR:$PATH
 export PATH
 out=$(mktemp) err=$(mktemp)
-trap 'rm -f "$out" "$err"' EXIT
+IMD_WORK=$(mktemp -d) # scratch space for the command, removed after
+export IMD_WORK
+trap 'rm -rf "$out" "$err" "$IMD_WORK"' EXIT
 "$@" <"$stdin" >"$out" 2>"$err"
 got=$?
 fail=0

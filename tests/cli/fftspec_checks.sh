@@ -1,0 +1,38 @@
+#!/bin/sh
+# fftspec cases whose checks need a pipeline (numbers with tolerances: FFTW's
+# rounding may differ across processors).  Run by run.sh:  fftspec_checks.sh CASE
+set -u
+tones=tests/data/tones.csv
+rows() { grep -v '^#' | tail -n +2; } # the data rows of a stream
+case $1 in
+mean) # A_0 is the mean; an on-bin tone's A, B and F
+  fftspec -c a_m $tones | rows | awk -F, '
+    $1 == "0" { m = $2 } $1 == "0.625" { a = $2; b = $3; F = $4 }
+    END { if ((m - 1)^2 < 1e-24 && (a - 2 * cos(0.5))^2 < 1e-24 && (b + 2 * sin(0.5))^2 < 1e-24 && (F - 2)^2 < 1e-24) print "ok" }' ;;
+parseval) # the PSD integrates to the mean square (0.5^2 / 2)
+  fftspec -c b_V $tones | rows | awk -F, '{ s += $5 * 0.15625 } END { if ((s - 0.125)^2 < 1e-24) print "ok" }' ;;
+lowpass) # the 3.125 Hz tone is gone below 2 Hz
+  fftspec -m filter --lowpass b_V=2 $tones | rows | awk -F, '{ n++; if ($3^2 > 1e-24) bad++ } END { if (n == 64 && !bad) print "ok" }' ;;
+passthrough) # columns that are not filtered pass to the byte
+  fftspec -m filter --lowpass b_V=2 $tones | rows | cut -d, -f1,2 > "$IMD_WORK/a"
+  rows < $tones | cut -d, -f1,2 > "$IMD_WORK/b"
+  cmp -s "$IMD_WORK/a" "$IMD_WORK/b" && echo same ;;
+bias) # the mean is brought to the preferred value
+  fftspec -m filter --bias-to a_m=-9.8125 $tones | rows | awk -F, '{ s += $2; n++ } END { if ((s / n + 9.8125)^2 < 1e-24) print "ok" }' ;;
+bias_add) # a given correction, the same on every sample
+  fftspec -m filter --bias-add a_m=-1,b_V=0.25 $tones | rows > "$IMD_WORK/a"
+  rows < $tones | paste -d, - "$IMD_WORK/a" | awk -F, '{ if (($2 - 1 - $6)^2 > 1e-24 || ($3 + 0.25 - $7)^2 > 1e-24) bad++ } END { if (NR == 64 && !bad) print "ok" }' ;;
+history) # provenance copied, one history line, then the tool's metadata
+  fftspec -m filter --bias-to a_m=0 $tones | grep '^#' | sed 's/0\.99999*[0-9]*/1/g' ;;
+unsorted) # rows 5 and 6 swapped: t = 0.2 before 0.1
+  awk 'NR == 5 { held = $0; next } NR == 6 { print; print held; next } { print }' $tones | fftspec ;;
+no_time)
+  sed 's/^t_s,/time_s,/' $tones | fftspec ;;
+alias) # a signal at the Nyquist frequency
+  awk -F, 'BEGIN { OFS = "," } /^[0-9]/ { $3 = (NR % 2 ? 1 : -1) } { print }' $tones | fftspec -c b_V ;;
+plot)
+  fftspec -q --plot "$IMD_WORK/fs.svg" $tones > /dev/null && cat "$IMD_WORK/fs.svg" ;;
+bad_cell)
+  sed 's/^0\.3,\([^,]*\),[^,]*,/0.3,\1,x,/' $tones | fftspec ;;
+*) echo "fftspec_checks.sh: no case $1"; exit 2 ;;
+esac
