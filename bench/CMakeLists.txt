@@ -15,3 +15,10 @@ add_custom_target(bench_calib_run
   COMMAND bench_calib $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
   DEPENDS bench_calib calib USES_TERMINAL)
 add_dependencies(bench bench_calib_run)
+
+add_executable(bench_fftspec bench_fftspec.c)
+target_link_libraries(bench_fftspec PRIVATE m)
+add_custom_target(bench_fftspec_run
+  COMMAND bench_fftspec $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
+  DEPENDS bench_fftspec fftspec USES_TERMINAL)
+add_dependencies(bench bench_fftspec_run)

@@ -132,6 +132,17 @@ static const char *name_of(const imd_fftspec *fs, int c)
     return fs->table.in.cols[fs->col[c]];
 }
 
+/* Modes are sought in the record less its mean: a window other than the
+ * uniform one would leak the mean into the first bins as a false mode. */
+static void less_mean(const double *x, size_t n, double *out)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        m += x[i] / (double)n;
+    for (size_t i = 0; i < n; i++)
+        out[i] = x[i] - m;
+}
+
 imd_status imd_fftspec_alias(imd_fftspec *fs, double *share, imd_err *err)
 {
     imd_spectrum sp;
@@ -144,7 +155,9 @@ imd_status imd_fftspec_alias(imd_fftspec *fs, double *share, imd_err *err)
     return s;
 }
 
-imd_status imd_fftspec_spectra(imd_fftspec *fs, imd_out *out, imd_err *err)
+const char imd_quantity_words[] = "A B F psd Fnorm";
+
+imd_status imd_fftspec_spectra(imd_fftspec *fs, imd_out *out, unsigned quantities, imd_err *err)
 {
     size_t n = fs->fft.n;
     imd_spectrum *sp = calloc((size_t)fs->ncols, sizeof *sp);
@@ -162,21 +175,23 @@ imd_status imd_fftspec_spectra(imd_fftspec *fs, imd_out *out, imd_err *err)
         } else {
             static const char *const fmt[5] = {"A_%s", "B_%s", "F_%s", "psd_%s_sq_per_Hz",
                                                "Fnorm_%s_ratio"};
-            names[0] = "f_Hz";
+            size_t nn = 0;
+            names[nn++] = "f_Hz";
             for (int c = 0; c < fs->ncols; c++)
-                for (int q = 0; q < 5; q++) {
-                    snprintf(buf[5 * c + q], sizeof buf[0], fmt[q], name_of(fs, c));
-                    names[1 + 5 * c + q] = buf[5 * c + q];
-                }
-            imd_out_header(out, names, 1 + 5 * (size_t)fs->ncols);
+                for (int q = 0; q < 5; q++)
+                    if (quantities & (1u << q)) {
+                        snprintf(buf[nn - 1], sizeof buf[0], fmt[q], name_of(fs, c));
+                        names[nn] = buf[nn - 1];
+                        nn++;
+                    }
+            imd_out_header(out, names, nn);
             for (size_t k = 0; k < sp[0].nf; k++) {
                 imd_out_double(out, (double)k * sp[0].df);
                 for (int c = 0; c < fs->ncols; c++) {
-                    imd_out_double(out, sp[c].A[k]);
-                    imd_out_double(out, sp[c].B[k]);
-                    imd_out_double(out, sp[c].F[k]);
-                    imd_out_double(out, sp[c].P[k]);
-                    imd_out_double(out, sp[c].Fnorm[k]);
+                    const double *v[5] = {sp[c].A, sp[c].B, sp[c].F, sp[c].P, sp[c].Fnorm};
+                    for (int q = 0; q < 5; q++)
+                        if (quantities & (1u << q))
+                            imd_out_double(out, v[q][k]);
                 }
                 imd_out_end_row(out);
             }
@@ -200,10 +215,17 @@ imd_status imd_fftspec_peaks(imd_fftspec *fs, imd_out *out, int npeaks, imd_err 
         free(peaks);
         return s;
     }
+    double *x = malloc(fs->fft.n * sizeof *x);
+    if (!x) {
+        imd_spectrum_free(&sp);
+        free(peaks);
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
     const char *names[] = {"column", "rank", "f_Hz", "amplitude", "resolution_Hz"};
     imd_out_header(out, names, 5);
     for (int c = 0; c < fs->ncols; c++) {
-        imd_spectrum_compute(&fs->fft, fs->data[c] + fs->i0, fs->rate, fs->window, &sp);
+        less_mean(fs->data[c] + fs->i0, fs->fft.n, x);
+        imd_spectrum_compute(&fs->fft, x, fs->rate, fs->window, &sp);
         int np = imd_spectrum_peaks(&sp, npeaks, peaks);
         for (int i = 0; i < np; i++) {
             imd_out_text(out, name_of(fs, c));
@@ -216,6 +238,7 @@ imd_status imd_fftspec_peaks(imd_fftspec *fs, imd_out *out, int npeaks, imd_err 
     }
     imd_spectrum_free(&sp);
     free(peaks);
+    free(x);
     return IMD_OK;
 }
 
@@ -229,11 +252,14 @@ imd_status imd_fftspec_partitions(imd_fftspec *fs, imd_out *out, double length_s
                            length_s, step_s, fs->i1 - fs->i0);
     imd_fft fft;
     imd_spectrum sp;
+    double *x = malloc(len * sizeof *x);
+    if (!x)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     imd_status s = imd_fft_init(&fft, len, fs->fftw_flags, err);
-    if (s)
-        return s;
-    if ((s = imd_spectrum_alloc(&sp, len, err))) {
+    if (!s && (s = imd_spectrum_alloc(&sp, len, err)))
         imd_fft_free(&fft);
+    if (s) {
+        free(x);
         return s;
     }
     const char *names[2 + 2 * IMD_FFTSPEC_MAX_COLUMNS];
@@ -252,7 +278,8 @@ imd_status imd_fftspec_partitions(imd_fftspec *fs, imd_out *out, double length_s
         imd_out_double(out, fs->times[a + len - 1]);
         for (int c = 0; c < fs->ncols; c++) {
             imd_peak p;
-            imd_spectrum_compute(&fft, fs->data[c] + a, fs->rate, fs->window, &sp);
+            less_mean(fs->data[c] + a, len, x);
+            imd_spectrum_compute(&fft, x, fs->rate, fs->window, &sp);
             if (imd_spectrum_peaks(&sp, 1, &p) == 1) {
                 imd_out_double(out, p.f_hz);
                 imd_out_double(out, p.amplitude);
@@ -265,6 +292,7 @@ imd_status imd_fftspec_partitions(imd_fftspec *fs, imd_out *out, double length_s
     }
     imd_spectrum_free(&sp);
     imd_fft_free(&fft);
+    free(x);
     return IMD_OK;
 }
 

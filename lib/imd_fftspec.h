@@ -34,9 +34,14 @@ imd_status imd_fftspec_open(imd_fftspec *fs, const char *path, const char *colum
                             imd_err *err);
 void imd_fftspec_free(imd_fftspec *fs);
 
-/* The spectra of every column over the window: f_Hz, then A_, B_, F_ (the
- * signal's unit), psd_..._sq_per_Hz and Fnorm_..._ratio per column. */
-imd_status imd_fftspec_spectra(imd_fftspec *fs, imd_out *out, imd_err *err);
+/* Quantities of a spectrum, as a bit set for imd_fftspec_spectra. */
+enum { IMD_Q_A = 1, IMD_Q_B = 2, IMD_Q_F = 4, IMD_Q_PSD = 8, IMD_Q_FNORM = 16, IMD_Q_ALL = 31 };
+extern const char imd_quantity_words[]; /* "A B F psd Fnorm", in bit order */
+
+/* The spectra of every column over the window: f_Hz, then per column the
+ * chosen quantities: A_, B_, F_ (the signal's unit), psd_..._sq_per_Hz and
+ * Fnorm_..._ratio. */
+imd_status imd_fftspec_spectra(imd_fftspec *fs, imd_out *out, unsigned quantities, imd_err *err);
 
 /* The share of each column's variance at >= 0.8 of the Nyquist frequency
  * (the seed's argument for 10 Hz sampling, Sec. 3.9). */

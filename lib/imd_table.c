@@ -62,6 +62,15 @@ void imd_table_free(imd_table *t)
     memset(t, 0, sizeof *t);
 }
 
+void imd_table_drop_cells(imd_table *t)
+{
+    free(t->arena);
+    free(t->cell);
+    t->arena = NULL;
+    t->cell = NULL;
+    t->arena_len = t->arena_cap = t->cap_cells = 0;
+}
+
 const char *imd_table_cell(const imd_table *t, size_t row, size_t col)
 {
     return t->arena + t->cell[row * t->in.ncols + col];

@@ -23,6 +23,11 @@ void imd_table_free(imd_table *t);
 
 const char *imd_table_cell(const imd_table *t, size_t row, size_t col);
 
+/* Free the cells' text once the numbers have been taken from it (the
+ * header, metadata and line numbers stay); imd_table_cell may not be
+ * called after. */
+void imd_table_drop_cells(imd_table *t);
+
 /* A column as numbers: empty cells are NAN and counted in *missing;
  * anything else that is not a finite number is IMD_EINPUT naming the line. */
 imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t *missing,

@@ -14,6 +14,7 @@ static const imd_opt options[] = {
     {"t1", 0, "S", NULL, "record window end, s (default: the record's end)"},
     {"weighting", 'w', "KIND", "uniform", "weighting of the record: uniform (the seed's) or hann"},
     {"fill", 0, "HOW", "none", "missing samples: none (refuse) or linear (interpolate, flag I)"},
+    {"quantities", 0, "LIST", "A,B,F,psd,Fnorm", "spectrum mode: which quantities to write"},
     {"peaks", 'n', "N", "3", "peaks mode: strongest modes per column"},
     {"partition", 0, "LEN:STEP", "12.5:2.5", "partitions mode: length and step, s (the seed's Fig. 3.71)"},
     {"lowpass", 'l', "COL=HZ,...", NULL, "filter mode: remove components at and above HZ in the window"},
@@ -166,6 +167,24 @@ int main(int argc, char **argv)
         parse_assignments("bias-to", imd_arg_str(&doc, &args, "bias-to"), to, 32, &nto, &err) ||
         parse_assignments("bias-add", imd_arg_str(&doc, &args, "bias-add"), add, 32, &nadd, &err))
         goto fail;
+    unsigned quantities = 0;
+    {
+        char copy[256];
+        snprintf(copy, sizeof copy, "%s", imd_arg_str(&doc, &args, "quantities"));
+        for (char *save, *q = strtok_r(copy, ",", &save); q; q = strtok_r(NULL, ",", &save)) {
+            int k = imd_word_index(imd_quantity_words, q, strlen(q));
+            if (k < 0) {
+                imd_err_set(&err, IMD_EUSAGE, NULL, 0,
+                            "option '--quantities': '%s' is not one of: %s", q, imd_quantity_words);
+                goto fail;
+            }
+            quantities |= 1u << k;
+        }
+        if (!quantities) {
+            imd_err_set(&err, IMD_EUSAGE, NULL, 0, "option '--quantities' names none");
+            goto fail;
+        }
+    }
     if (mode == MODE_FILTER && nlow + nto + nadd == 0) {
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "filter mode needs --lowpass, --bias-to or --bias-add");
         goto fail;
@@ -189,6 +208,8 @@ int main(int argc, char **argv)
                          (imd_window)weighting, flags, &err) ||
         imd_out_init(&out, stdout, NULL, &err))
         goto fail;
+    if (mode != MODE_FILTER) /* only filtering writes the cells back */
+        imd_table_drop_cells(&fs.table);
 
     size_t n = fs.i1 - fs.i0;
     char summary[2048], list[2048];
@@ -287,7 +308,7 @@ int main(int argc, char **argv)
                         fs.table.in.cols[fs.col[c]], 100 * share[c], fs.rate / 2);
         }
         imd_out_meta(&out, "fftspec.alias_share", "%s", list);
-        if (imd_fftspec_spectra(&fs, &out, &err))
+        if (imd_fftspec_spectra(&fs, &out, quantities, &err))
             goto fail;
         if (imd_arg_given(&doc, &args, "plot")) {
             /* gnuplot reads the spectra from a file of their own */
@@ -300,7 +321,7 @@ int main(int argc, char **argv)
             }
             imd_status st = imd_out_init(&file_out, tmp, tmp_path, &err);
             if (!st)
-                st = imd_fftspec_spectra(&fs, &file_out, &err);
+                st = imd_fftspec_spectra(&fs, &file_out, IMD_Q_ALL, &err); /* the plot reads column 5 of each */
             if (!st)
                 st = imd_out_flush(&file_out, &err);
             imd_out_free(&file_out);

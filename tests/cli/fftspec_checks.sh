@@ -11,6 +11,10 @@ mean) # A_0 is the mean; an on-bin tone's A, B and F
     END { if ((m - 1)^2 < 1e-24 && (a - 2 * cos(0.5))^2 < 1e-24 && (b + 2 * sin(0.5))^2 < 1e-24 && (F - 2)^2 < 1e-24) print "ok" }' ;;
 parseval) # the PSD integrates to the mean square (0.5^2 / 2)
   fftspec -c b_V $tones | rows | awk -F, '{ s += $5 * 0.15625 } END { if ((s - 0.125)^2 < 1e-24) print "ok" }' ;;
+partitions) # 3 partitions of 32 samples every 16: the two tones in each
+  fftspec -m partitions --partition 3.2:1.6 $tones | rows | awk -F, '
+    { n++; if ($3 != 0.625 || ($4 - 2)^2 > 1e-24 || $5 != 3.125 || ($6 - 0.5)^2 > 1e-24) bad++; t = t " " $1 "-" $2 }
+    END { if (n == 3 && !bad) print "ok" t }' ;;
 lowpass) # the 3.125 Hz tone is gone below 2 Hz
   fftspec -m filter --lowpass b_V=2 $tones | rows | awk -F, '{ n++; if ($3^2 > 1e-24) bad++ } END { if (n == 64 && !bad) print "ok" }' ;;
 passthrough) # columns that are not filtered pass to the byte
