@@ -277,7 +277,7 @@ int main(int argc, char **argv)
         imd_format_double(Ts, sizeof Ts, T);
         imd_format_double(ta, sizeof ta, fs.times[fs.i0]);
         imd_format_double(tb, sizeof tb, fs.times[fs.i1 - 1]);
-        snprintf(summary, sizeof summary, "%s of %d columns, %zu samples, t = %s to %s s",
+        snprintf(summary, sizeof summary, "%s: columns=%d samples=%zu t=%s..%s s",
                  names[mode], fs.ncols, n, ta, tb);
         imd_out_history(&out, doc.name, doc.version, args.history, summary);
         imd_out_meta(&out, "fftspec.window", "t0=%s t1=%s samples=%zu T_s=%s df_Hz=%s", ta, tb,
