@@ -135,8 +135,40 @@ static void test_lowpass(void)
     imd_fft_free(&fft);
 }
 
+/* Edge effects: the truncated series treats the window as one period, so a
+ * record whose ends differ rings at both ends; inside it the filter is good.
+ * A raised-cosine taper lowers the ripple inside. Measured, printed, asserted. */
+static void test_edges(void)
+{
+    size_t n = 400;
+    double fs = 10, x[400], y[400];
+    imd_fft fft;
+    imd_fft_init(&fft, n, FFTW_ESTIMATE, NULL);
+    double edge[2], middle[2];
+    for (int taper = 0; taper < 2; taper++) {
+        for (size_t i = 0; i < n; i++) /* a slow ramp: smooth, but its ends differ by 1 */
+            x[i] = y[i] = (double)i / (double)n;
+        imd_lowpass(&fft, x, fs, 1.0, taper ? 0.5 : 0);
+        edge[taper] = middle[taper] = 0;
+        for (size_t i = 0; i < n; i++) {
+            double e = fabs(x[i] - y[i]);
+            if (i < n / 20 || i >= n - n / 20)
+                edge[taper] = fmax(edge[taper], e);
+            else if (i >= n / 4 && i < 3 * n / 4)
+                middle[taper] = fmax(middle[taper], e);
+        }
+    }
+    printf("low-pass of a ramp at 1 Hz: worst error at the ends %.3f, in the middle half %.4f; "
+           "with a 0.5 Hz taper %.3f and %.4f\n", edge[0], middle[0], edge[1], middle[1]);
+    CHECK(edge[0] > 0.3);              /* the ends ring: half the jump of 1 */
+    CHECK(middle[0] < 0.05);           /* the middle follows the ramp */
+    CHECK(middle[1] < 0.5 * middle[0]); /* the taper halves the ripple at least */
+    imd_fft_free(&fft);
+}
+
 int main(void)
 {
+    test_edges();
     test_dft_reference();
     test_tones();
     test_lowpass();

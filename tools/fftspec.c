@@ -185,6 +185,10 @@ int main(int argc, char **argv)
             goto fail;
         }
     }
+    if (mode != MODE_SPECTRUM && imd_arg_given(&doc, &args, "plot")) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--plot draws spectra: it needs --mode spectrum");
+        goto fail;
+    }
     if (mode == MODE_FILTER && nlow + nto + nadd == 0) {
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "filter mode needs --lowpass, --bias-to or --bias-add");
         goto fail;

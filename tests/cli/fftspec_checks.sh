@@ -21,6 +21,13 @@ passthrough) # columns that are not filtered pass to the byte
   fftspec -m filter --lowpass b_V=2 $tones | rows | cut -d, -f1,2 > "$IMD_WORK/a"
   rows < $tones | cut -d, -f1,2 > "$IMD_WORK/b"
   cmp -s "$IMD_WORK/a" "$IMD_WORK/b" && echo same ;;
+outside) # a low-pass inside [2, 4.5] s leaves the samples outside the window as they were
+  fftspec -m filter --t0 2 --t1 4.5 --lowpass b_V=2 $tones | rows > "$IMD_WORK/a"
+  rows < $tones | paste -d, - "$IMD_WORK/a" | awk -F, '
+    { t = $1; if (t < 2 || t > 4.5) { if ($3 != $7) bad++; out++ } else if ($3 == $7) same++ }
+    END { if (!bad && out == 38 && same == 0) print "ok" }' ;;
+wisdom) # FFTW's wisdom is written back
+  fftspec -q --measure --wisdom "$IMD_WORK/w" -c a_m $tones > /dev/null && grep -c fftw "$IMD_WORK/w" > /dev/null && echo written ;;
 bias) # the mean is brought to the preferred value
   fftspec -m filter --bias-to a_m=-9.8125 $tones | rows | awk -F, '{ s += $2; n++ } END { if ((s / n + 9.8125)^2 < 1e-24) print "ok" }' ;;
 bias_add) # a given correction, the same on every sample
