@@ -41,6 +41,9 @@ void imd_curve_free(imd_curve *c)
 static imd_status branch_build(imd_branch *b, point *p, size_t n, double merge, int *slope,
                                const char *path, const char *which, int *merged, imd_err *err)
 {
+    if (n < 2) /* (and qsort may not be given a null array) */
+        return imd_err_set(err, IMD_EINPUT, path, 0, "the %s branch has fewer than 2 points",
+                           which);
     qsort(p, n, sizeof *p, by_input);
     size_t m = 0;
     for (size_t i = 0; i < n;) {

@@ -365,11 +365,30 @@ static int read_row(imd_in *in, imd_err *err)
     return 1;
 }
 
+static imd_status in_start(imd_in *in, imd_err *err);
+
 imd_status imd_in_open(imd_in *in, const char *path, imd_err *err)
 {
-    memset(in, 0, sizeof *in);
     int use_stdin = !path || strcmp(path, "-") == 0;
-    snprintf(in->name, sizeof in->name, "%s", use_stdin ? "(standard input)" : path);
+    FILE *fp = use_stdin ? stdin : fopen(path, "rb");
+    if (!fp) {
+        memset(in, 0, sizeof *in);
+        return imd_err_set(err, IMD_EIO, path, 0, "cannot open: %s", strerror(errno));
+    }
+    imd_status s = imd_in_open_file(in, fp, use_stdin ? "(standard input)" : path, err);
+    if (!use_stdin) {
+        if (s)
+            fclose(fp);
+        else
+            in->own_fp = 1;
+    }
+    return s;
+}
+
+imd_status imd_in_open_file(imd_in *in, FILE *fp, const char *name, imd_err *err)
+{
+    memset(in, 0, sizeof *in);
+    snprintf(in->name, sizeof in->name, "%s", name);
     reader *r = calloc(1, sizeof *r);
     if (!r)
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
@@ -378,14 +397,13 @@ imd_status imd_in_open(imd_in *in, const char *path, imd_err *err)
         imd_in_close(in);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
-    in->fp = use_stdin ? stdin : fopen(path, "rb");
-    if (!in->fp) {
-        imd_status s = imd_err_set(err, IMD_EIO, in->name, 0, "cannot open: %s", strerror(errno));
-        imd_in_close(in);
-        return s;
-    }
-    in->own_fp = !use_stdin;
+    in->fp = fp;
+    return in_start(in, err);
+}
 
+static imd_status in_start(imd_in *in, imd_err *err)
+{
+    reader *r = in->priv;
     /* the leading '#' lines: provenance and metadata */
     int c;
     while ((c = getc(in->fp)) == '#') {

@@ -85,6 +85,8 @@ typedef struct imd_in {
 
 /* Open a stream (path NULL or "-" for stdin) and read its '#' lines and header. */
 imd_status imd_in_open(imd_in *in, const char *path, imd_err *err);
+/* The same on a stream the caller opened (and closes, after imd_in_close). */
+imd_status imd_in_open_file(imd_in *in, FILE *fp, const char *name, imd_err *err);
 void imd_in_close(imd_in *in);
 
 /* Next data row: 1 when a row is ready, 0 at the end, -1 on error (err filled). */

@@ -74,7 +74,7 @@ imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram,
             const char *f = s + p + 3 * k;
             int hi = hex_plus_one[(unsigned char)f[0]] - 1, lo = hex_plus_one[(unsigned char)f[1]] - 1;
             nonhex |= hi | lo; /* negative once any is not a hex digit */
-            bytes[k] = (uint8_t)(hi << 4 | lo);
+            bytes[k] = (uint8_t)((hi & 15) << 4 | (lo & 15)); /* used only when both are digits */
         }
         for (int k = 0; k + 1 < nb; k++)
             seps |= s[p + 3 * k + 2] ^ ' ';

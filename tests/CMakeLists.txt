@@ -1,3 +1,5 @@
+add_subdirectory(fuzz)
+
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
 foreach(t frames tape stream layout listing opt curve calib spectrum)
   add_executable(test_${t} test_${t}.c)

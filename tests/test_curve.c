@@ -163,6 +163,9 @@ static void test_errors(void)
     expect_error("a,b,c\n1,2,3\n", 1, "header");
     expect_error("input_g,output_rising_V,output_falling_V\n,1,1\n", 2, "input is missing");
     expect_error("input_g,output_rising_V,output_falling_V\n0,1,1\n", 0, "fewer than 2");
+    /* found by fuzzing: a loop of one reading leaves both branches empty
+     * (UBSan: qsort of a null array) */
+    expect_error("step,r_deg_s,o_mV\n1,0,\n", 0, "fewer than 2");
     expect_error("input_g,output_rising_V,output_falling_V\n0,x,1\n", 2, "not a number");
     expect_error("step,rate_deg_s,out_mV\n1,0,0\n2,10,-10\n3,20,-5\n4,10,-15\n5,0,0\n", 4,
                  "branch is not strictly monotone");

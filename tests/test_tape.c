@@ -67,6 +67,10 @@ static void test_line_grammar(void)
     CHECK_INT(kind_of("13F8 00 01 02 03 04 05 06 07 08", &l), IMD_LINE_DAMAGED); /* runs past */
     CHECK_INT(kind_of("00E0 82 57 DD:", &l), IMD_LINE_DAMAGED);
     CHECK_INT(kind_of("00E0 8257", &l), IMD_LINE_DAMAGED);
+    /* found by fuzzing: a non-hex first digit in a line of the fast path's shape
+     * (UBSan: left shift of a negative value) */
+    CHECK_INT(kind_of("00E0 82 G7 DD", &l), IMD_LINE_DAMAGED);
+    CHECK(strstr(l.why, "byte 2: 'G'") != NULL);
 }
 
 static imd_layout f8_layout(void)
