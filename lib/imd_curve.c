@@ -113,6 +113,8 @@ static int push_point(point **p, size_t *n, size_t *cap, point x)
 
 static double median_step(const point *p, size_t n)
 {
+    if (n < 2)
+        return 0;
     double *d = malloc(n * sizeof *d);
     size_t m = 0;
     for (size_t i = 1; d && i < n; i++)

@@ -11,7 +11,7 @@ static imd_status pick_columns(imd_fftspec *fs, const char *columns, imd_err *er
     const imd_in *in = &fs->table.in;
     if (!columns) {
         for (size_t i = 0; i < in->ncols; i++)
-            if (strcmp(in->cols[i], "t_s") && strcmp(in->cols[i], "flags")) {
+            if (strcmp(in->cols[i], "t_s") != 0 && strcmp(in->cols[i], "flags") != 0) {
                 if (fs->ncols == IMD_FFTSPEC_MAX_COLUMNS)
                     return imd_err_set(err, IMD_EINPUT, in->name, 0, "more than %d columns",
                                        IMD_FFTSPEC_MAX_COLUMNS);
@@ -209,8 +209,9 @@ imd_status imd_fftspec_peaks(imd_fftspec *fs, imd_out *out, int npeaks, imd_err 
 {
     imd_spectrum sp;
     imd_peak *peaks = malloc((size_t)npeaks * sizeof *peaks);
-    imd_status s = peaks ? imd_spectrum_alloc(&sp, fs->fft.n, err)
-                         : imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    if (!peaks)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    imd_status s = imd_spectrum_alloc(&sp, fs->fft.n, err);
     if (s) {
         free(peaks);
         return s;

@@ -266,7 +266,7 @@ static void on_row(int c, void *data)
 
 static char *dup_string(const char *s, size_t n)
 {
-    char *d = malloc(n + 1);
+    char *d = n < SIZE_MAX ? malloc(n + 1) : NULL;
     if (d) {
         memcpy(d, s, n);
         d[n] = '\0';
@@ -583,7 +583,7 @@ void imd_out_time(imd_out *out, uint64_t k, double rate_hz)
         /* the fraction's digits, zero-padded: those of scale + frac after its leading 1 */
         char f[24];
         int len = format_uint(f, out->time_scale + out->time_frac);
-        while (f[len - 1] == '0')
+        while (len > 1 && f[len - 1] == '0') /* f[0] is the 1 of scale */
             len--;
         tmp[n++] = '.';
         memcpy(tmp + n, f + 1, (size_t)len - 1);

@@ -97,8 +97,11 @@ imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram,
         }
         size_t field = p;
         while (p < n && !is_space(s[p])) {
-            if (hex_value(s[p]) < 0)
-                return damaged(out, "byte %ld: '%c' is not a hex digit", out->nbytes + 1, s[p]);
+            if (hex_value(s[p]) < 0) {
+                snprintf(out->why, sizeof out->why, "byte %d: '%c' is not a hex digit",
+                         out->nbytes + 1, s[p]);
+                return IMD_LINE_DAMAGED;
+            }
             p++;
         }
         if (p - field != 2)

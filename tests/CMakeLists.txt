@@ -12,7 +12,7 @@ endforeach()
 # Golden CLI cases (tests/cli/run.sh): exit statuses, malformed input, outputs.
 function(imd_cli name status)
   add_test(NAME cli_${name} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh ${name} ${status} ${ARGN})
-  set_tests_properties(cli_${name} PROPERTIES ENVIRONMENT
+  set_tests_properties(cli_${name} PROPERTIES LABELS cli ENVIRONMENT
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 endfunction()
 
@@ -70,7 +70,7 @@ imd_cli(encode_help 0 --stdout-has "Usage: encode" -- encode --help)
 # Documentation examples run as tests: every page with ```console blocks.
 foreach(page decode encode formats calib fftspec)
   add_test(NAME doc_${page} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/doc_examples.sh docs/${page}.md)
-  set_tests_properties(doc_${page} PROPERTIES ENVIRONMENT
+  set_tests_properties(doc_${page} PROPERTIES LABELS cli ENVIRONMENT
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 endforeach()
 

@@ -89,11 +89,17 @@ static imd_status parse_damage(const char *list, imd_damage *damage, int max, in
     snprintf(copy, sizeof copy, "%s", list);
     *n = 0;
     for (char *item = strtok(copy, ","); item; item = strtok(NULL, ",")) {
-        char kind[16];
-        long long addr;
-        int dump;
-        if (*n == max || sscanf(item, "%d:%lli:%15s", &dump, &addr, kind) != 3 || dump < 1 ||
-            addr < 0)
+        char *end, *kind;
+        long dump = strtol(item, &end, 10);
+        unsigned long long addr = 0;
+        int ok = *n < max && end != item && *end == ':' && dump >= 1 && dump <= 1000;
+        if (ok) {
+            const char *a = end + 1;
+            addr = strtoull(a, &end, 0);
+            ok = end != a && *end == ':' && addr <= 0xFFFFFFFFULL;
+        }
+        kind = ok ? end + 1 : NULL;
+        if (!ok || !*kind)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--damage': '%s' is not DUMP:ADDR:KIND", item);
         int k = imd_word_index(imd_damage_words, kind, strlen(kind));
@@ -101,7 +107,7 @@ static imd_status parse_damage(const char *list, imd_damage *damage, int max, in
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--damage': '%s' is not one of: %s", kind,
                                imd_damage_words);
-        damage[(*n)++] = (imd_damage){dump, (uint64_t)addr, (imd_damage_kind)k};
+        damage[(*n)++] = (imd_damage){(int)dump, (uint64_t)addr, (imd_damage_kind)k};
     }
     return IMD_OK;
 }

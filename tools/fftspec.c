@@ -338,9 +338,12 @@ int main(int argc, char **argv)
         if (imd_fftspec_peaks(&fs, &out, (int)npeaks, &err))
             goto fail;
     } else if (mode == MODE_PARTITIONS) {
-        double len, step;
         const char *p = imd_arg_str(&doc, &args, "partition");
-        if (sscanf(p, "%lf:%lf", &len, &step) != 2 || !(len > 0) || !(step > 0)) {
+        char *end;
+        double len = strtod(p, &end), step = 0;
+        if (*end == ':')
+            step = strtod(end + 1, &end);
+        if (*end || !(len > 0) || !(step > 0)) {
             imd_err_set(&err, IMD_EUSAGE, NULL, 0, "option '--partition': '%s' is not LEN:STEP", p);
             goto fail;
         }

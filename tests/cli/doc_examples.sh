@@ -7,7 +7,8 @@
 set -u
 : "${IMD_SOURCE_DIR:?}" "${IMD_TOOLS_DIR:?}"
 cd "$IMD_SOURCE_DIR" || exit 2
-PATH=$IMD_TOOLS_DIR:$PATH
+# IMD_TOOLS_OVERRIDE (CI's valgrind run) puts wrappers of the tools first
+PATH=${IMD_TOOLS_OVERRIDE:+$IMD_TOOLS_OVERRIDE:}$IMD_TOOLS_DIR:$PATH
 export PATH
 page=$1
 work=$(mktemp -d)

@@ -28,7 +28,8 @@ done
 shift
 : "${IMD_SOURCE_DIR:?}" "${IMD_TOOLS_DIR:?}"
 cd "$IMD_SOURCE_DIR" || exit 2
-PATH=$IMD_TOOLS_DIR:$PATH
+# IMD_TOOLS_OVERRIDE (CI's valgrind run) puts wrappers of the tools first
+PATH=${IMD_TOOLS_OVERRIDE:+$IMD_TOOLS_OVERRIDE:}$IMD_TOOLS_DIR:$PATH
 export PATH
 out=$(mktemp) err=$(mktemp)
 IMD_WORK=$(mktemp -d) # scratch space for the command, removed after

@@ -1,0 +1,15 @@
+#!/bin/sh
+# Make valgrind wrappers of the built tools in DIR, for the CLI tests:
+#   tests/valgrind-tools.sh BUILD_TOOLS_DIR DIR
+# then  IMD_TOOLS_OVERRIDE=DIR ctest -L cli  runs every CLI case under memcheck.
+# A memory error or a definite leak exits 99, which no case expects.
+set -eu
+tools=$1 dir=$2
+mkdir -p "$dir"
+for tool in decode encode calib fftspec; do
+  cat > "$dir/$tool" <<WRAP
+#!/bin/sh
+exec valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite "$tools/$tool" "\$@"
+WRAP
+  chmod +x "$dir/$tool"
+done
