@@ -423,9 +423,13 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         imd_hysteresis_init(&h[c]);
     char order[IMD_MAX_CHANNELS][IMD_NAME_MAX], cell[512];
     memcpy(order, map->name, sizeof order);
-    int row;
+    int row, t_col = imd_in_col(in, "t_s"), have_t = 0;
+    double t_prev = 0;
     while ((row = imd_in_row(in, err)) > 0) {
         stats->rows++;
+        /* the hysteresis rule reads the series in time order: it must be one */
+        if (t_col >= 0 && imd_in_time_order(in, t_col, &t_prev, &have_t, err) != IMD_OK)
+            return err->status;
         imd_flagset flags = {0};
         if (flags_col >= 0 && imd_flags_parse(&flags, in->fields[flags_col]) != 0)
             return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
@@ -464,5 +468,9 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             imd_out_missing(out);
         imd_out_end_row(out);
     }
-    return row < 0 ? err->status : IMD_OK;
+    if (row < 0)
+        return err->status;
+    if (stats->rows == 0)
+        return imd_err_set(err, IMD_EINPUT, in->name, in->line, "no data rows after the header");
+    return IMD_OK;
 }

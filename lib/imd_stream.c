@@ -435,6 +435,15 @@ static imd_status in_start(imd_in *in, imd_err *err)
     in->ncols = r->noffsets;
     for (size_t i = 0; i < in->ncols; i++) {
         const char *name = r->arena + r->offsets[i];
+        for (const unsigned char *b = (const unsigned char *)name; *b; b++)
+            if (*b < 0x20 || *b > 0x7E) {
+                imd_status s = imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                                           "header row: byte 0x%02X in column %zu: this is not "
+                                           "a text stream",
+                                           *b, i + 1);
+                imd_in_close(in);
+                return s;
+            }
         if (!name[0]) {
             imd_status s = imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
                                        "header row: column %zu has no name", i + 1);
@@ -542,6 +551,28 @@ imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missi
                            "column '%s': '%s' is not a finite number", in->cols[col], s);
     *missing = 0;
     *value = x;
+    return IMD_OK;
+}
+
+imd_status imd_in_time_order(const imd_in *in, int col, double *previous, int *have,
+                             imd_err *err)
+{
+    double t;
+    int missing;
+    imd_status s = imd_in_double(in, (size_t)col, &t, &missing, err);
+    if (s)
+        return s;
+    if (missing)
+        return imd_err_set(err, IMD_EINPUT, in->name, in->row_line, "t_s is missing");
+    if (*have && !(t > *previous)) {
+        char a[32], b[32];
+        imd_format_double(a, sizeof a, t);
+        imd_format_double(b, sizeof b, *previous);
+        return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                           "t_s %s does not follow %s: times must increase", a, b);
+    }
+    *previous = t;
+    *have = 1;
     return IMD_OK;
 }
 

@@ -103,6 +103,12 @@ const char *imd_in_meta(const imd_in *in, const char *key);
 imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missing,
                          imd_err *err);
 
+/* Times must increase from row to row: the current row's cell `col` (t_s)
+ * against *previous (kept up to date; *have 0 before the first row).  An
+ * empty, non-numeric, repeated or decreasing time is IMD_EINPUT with its line. */
+imd_status imd_in_time_order(const imd_in *in, int col, double *previous, int *have,
+                             imd_err *err);
+
 /* Copy every provenance and metadata line of `in` to `out`, in order. */
 void imd_out_provenance(imd_out *out, const imd_in *in);
 

@@ -56,8 +56,12 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
             return imd_err_set(err, IMD_EINPUT, in->name, 0, "no column '%s'", name);
     }
     size_t cap = 0;
-    int row;
+    int row, t_col = imd_in_col(in, "t_s"), have_t = 0;
+    double t_prev = 0;
     while ((row = imd_in_row(in, err)) > 0) {
+        /* frames are packed in the order read: it must be the order of time */
+        if (t_col >= 0 && imd_in_time_order(in, t_col, &t_prev, &have_t, err) != IMD_OK)
+            return err->status;
         if ((*nframes + 1) * (uint64_t)L->nchannels > cap) {
             cap = cap ? 2 * cap : 1024 * (size_t)L->nchannels;
             int *grown = realloc(*codes, cap * sizeof *grown);
@@ -79,7 +83,11 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
         }
         (*nframes)++;
     }
-    return row < 0 ? err->status : IMD_OK;
+    if (row < 0)
+        return err->status;
+    if (*nframes == 0)
+        return imd_err_set(err, IMD_EINPUT, in->name, in->line, "no data rows after the header");
+    return IMD_OK;
 }
 
 static imd_status parse_damage(const char *list, imd_damage *damage, int max, int *n,
