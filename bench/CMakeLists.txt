@@ -1,24 +1,17 @@
-# Benchmarks: programs that measure and print (docs/performance.md).
-# Not part of the test suite: run them with `cmake --build build --target bench`.
-add_executable(bench_decode bench_decode.c)
-target_link_libraries(bench_decode PRIVATE imudrop)
+# Benchmarks: programs that measure and print one table (docs/performance.md):
+#   cmake --build build --target bench
+# Each program also runs alone and prints the table's header first.
+foreach(b decode calib fftspec pipeline)
+  add_executable(bench_${b} bench_${b}.c)
+  target_link_libraries(bench_${b} PRIVATE imudrop)
+endforeach()
 
+set(quiet ${CMAKE_COMMAND} -E env BENCH_NO_HEADER=1)
 add_custom_target(bench
   COMMAND bench_decode $<TARGET_FILE:decode> ${CMAKE_BINARY_DIR}
-  DEPENDS bench_decode decode
+  COMMAND ${quiet} $<TARGET_FILE:bench_calib> $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
+  DEPENDS bench_decode bench_calib bench_fftspec bench_pipeline decode calib fftspec
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")
-
-add_executable(bench_calib bench_calib.c)
-target_link_libraries(bench_calib PRIVATE imudrop)
-add_custom_target(bench_calib_run
-  COMMAND bench_calib $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
-  DEPENDS bench_calib calib USES_TERMINAL)
-add_dependencies(bench bench_calib_run)
-
-add_executable(bench_fftspec bench_fftspec.c)
-target_link_libraries(bench_fftspec PRIVATE m)
-add_custom_target(bench_fftspec_run
-  COMMAND bench_fftspec $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
-  DEPENDS bench_fftspec fftspec USES_TERMINAL)
-add_dependencies(bench bench_fftspec_run)

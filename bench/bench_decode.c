@@ -7,61 +7,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
-#include <sys/time.h>
-#include <sys/wait.h>
-#include <time.h>
-#include <unistd.h>
-#include <fcntl.h>
+
+#include "bench.h"
 
 #include "imd_frames.h"
 #include "imd_listing.h"
-
-typedef struct run {
-    double wall_s;
-    double peak_rss_mb;
-    int status;
-} run;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* Run argv with stdout and stderr to /dev/null; the child's own peak RSS. */
-static run run_once(char *const argv[])
-{
-    run r = {0};
-    double t0 = now();
-    pid_t pid = fork();
-    if (pid == 0) {
-        int null = open("/dev/null", O_WRONLY);
-        dup2(null, 1);
-        dup2(null, 2);
-        execvp(argv[0], argv);
-        _exit(127);
-    }
-    int status;
-    struct rusage ru;
-    wait4(pid, &status, 0, &ru);
-    r.wall_s = now() - t0;
-    r.peak_rss_mb = (double)ru.ru_maxrss / 1024.0;
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-static run best_of(int n, char *const argv[])
-{
-    run best = run_once(argv);
-    for (int i = 1; i < n; i++) {
-        run r = run_once(argv);
-        if (r.wall_s < best.wall_s)
-            best = r;
-    }
-    return best;
-}
 
 static int write_file(const char *path, const char *text)
 {
@@ -114,6 +64,12 @@ static int make_listing(const char *layout_path, const char *listing_path, int c
     return rc;
 }
 
+static int make_both(void *arg)
+{
+    char **paths = arg;
+    return make_listing(paths[0], paths[1], 1, 8) || make_listing(paths[2], paths[3], 2, 4);
+}
+
 static double file_mb(const char *path)
 {
     FILE *fp = fopen(path, "rb");
@@ -125,11 +81,15 @@ static double file_mb(const char *path)
     return mb;
 }
 
-static void row(const char *what, double mb, run r, int repeats)
+static bench_run best_of(int n, char *const argv[])
 {
-    double wall = r.wall_s / repeats;
-    printf("%-44s %9.3f %9.4f %9.1f %11.1f %6d\n", what, mb, wall, mb / wall, r.peak_rss_mb,
-           r.status);
+    bench_run best = bench_exec(argv, NULL, NULL);
+    for (int i = 1; i < n; i++) {
+        bench_run r = bench_exec(argv, NULL, NULL);
+        if (r.wall_s < best.wall_s)
+            best = r;
+    }
+    return best;
 }
 
 int main(int argc, char **argv)
@@ -138,6 +98,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: bench_decode DECODE [WORKDIR]\n");
         return 2;
     }
+    if (!getenv("BENCH_NO_HEADER"))
+        bench_header();
     char *decode = argv[1];
     const char *dir = argc > 2 ? argv[2] : "/tmp";
     char big_layout[512], big[512], f8_layout[512], f8[512];
@@ -145,38 +107,39 @@ int main(int argc, char **argv)
     snprintf(big, sizeof big, "%s/bench-big.lst", dir);
     snprintf(f8_layout, sizeof f8_layout, "%s/bench-f8.ini", dir);
     snprintf(f8, sizeof f8, "%s/bench-f8.lst", dir);
+    char *paths[4] = {big_layout, big, f8_layout, f8};
     if (write_file(big_layout, layout_text("0x00000000-0x01FFFFFF", "0x00000000-0x019FFFFF")) ||
         write_file(f8_layout, layout_text("0x0000-0x13FF", "0x00E0-0x13FF")) ||
-        make_listing(big_layout, big, 1, 8) || make_listing(f8_layout, f8, 2, 4)) {
+        bench_in_child(make_both, paths) != 0) {
         fprintf(stderr, "bench: cannot write the inputs in %s\n", dir);
         return 1;
     }
-    printf("%-44s %9s %9s %9s %11s %6s\n", "run", "input_MB", "wall_s", "MB_per_s",
-           "peak_RSS_MB", "status");
     char *dec_big[] = {decode, "-q", "-l", big_layout, big, NULL};
-    run d = best_of(3, dec_big);
-    row("decode, 26 MiB memory, 8-digit addresses", file_mb(big), d, 1);
+    bench_run d = best_of(3, dec_big);
+    bench_row("decode", "listing, 26 MiB memory, 8-digit addresses", file_mb(big), "MB", d.wall_s,
+              d.rss_mb);
     char *xxd[] = {"xxd", "-r", big, "/dev/null", NULL};
-    run x = best_of(3, xxd);
-    row("xxd -r, the same listing", file_mb(big), x, 1);
-
-    /* the drop listing is small: time 50 runs together */
+    bench_run x = best_of(3, xxd);
+    bench_row("xxd -r", "the same listing (the reference)", file_mb(big), "MB", x.wall_s, x.rss_mb);
+    /* the drop listing is small: 50 runs, the mean */
     char *dec_f8[] = {decode, "-q", "-l", f8_layout, f8, NULL};
-    double t0 = now();
-    run f = {0};
+    double t0 = bench_now(), rss = 0;
+    int status = 0;
     for (int i = 0; i < 50; i++) {
-        run r = run_once(dec_f8);
-        f.peak_rss_mb = r.peak_rss_mb > f.peak_rss_mb ? r.peak_rss_mb : f.peak_rss_mb;
-        f.status |= r.status;
+        bench_run r = bench_exec(dec_f8, NULL, NULL);
+        rss = r.rss_mb > rss ? r.rss_mb : rss;
+        status |= r.status;
     }
-    f.wall_s = now() - t0;
-    row("decode, F8 drop listing (5 KiB memory, 2 dumps)", file_mb(f8), f, 50);
-    if (x.status == 0 && x.wall_s > 0)
-        printf("decode throughput / xxd -r throughput: %.2f (target: 2 or more)\n",
+    bench_row("decode", "F8 drop listing (5 KiB memory, 2 dumps)", file_mb(f8), "MB",
+              (bench_now() - t0) / 50, rss);
+    if (x.status == 0)
+        printf("#   decode throughput / xxd -r throughput: %.2f (target: 2 or more)\n",
                x.wall_s / d.wall_s);
+    if (d.status || status)
+        fprintf(stderr, "bench_decode: decode failed\n");
     remove(big);
     remove(f8);
     remove(big_layout);
     remove(f8_layout);
-    return d.status == 0 && f.status == 0 ? 0 : 1;
+    return d.status == 0 && status == 0 ? 0 : 1;
 }

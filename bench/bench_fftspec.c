@@ -3,41 +3,12 @@
  * beside NumPy/SciPy doing the same (bench/scipy_periodogram.py: loadtxt,
  * scipy.signal.periodogram, savetxt).
  * Usage: bench_fftspec FFTSPEC SCRIPT [WORKDIR] */
-#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* Run argv with stdout to /dev/null; wall time, peak RSS, status. */
-static double run(char *const argv[], double *rss_mb, int *status)
-{
-    double t0 = now();
-    pid_t pid = fork();
-    if (pid == 0) {
-        int null = open("/dev/null", O_WRONLY);
-        dup2(null, 1);
-        dup2(null, 2);
-        execvp(argv[0], argv);
-        _exit(127);
-    }
-    int st;
-    struct rusage ru;
-    wait4(pid, &st, 0, &ru);
-    *rss_mb = (double)ru.ru_maxrss / 1024;
-    *status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return now() - t0;
-}
+#include "bench.h"
 
 int main(int argc, char **argv)
 {
@@ -45,10 +16,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: bench_fftspec FFTSPEC SCRIPT [WORKDIR]\n");
         return 2;
     }
+    if (!getenv("BENCH_NO_HEADER"))
+        bench_header();
     const char *dir = argc > 3 ? argv[3] : "/tmp";
     const long sizes[] = {1L << 20, 10000000L};
-    printf("%-34s %10s %9s %10s %12s %7s\n", "run", "samples", "file_MB", "wall_s", "peak_RSS_MB",
-           "status");
     int bad = 0;
     for (int z = 0; z < 2; z++) {
         char path[1024];
@@ -66,23 +37,25 @@ int main(int argc, char **argv)
         }
         long bytes = ftell(fp);
         fclose(fp);
-        double rss, wall;
-        int st;
         char *ours[] = {argv[1], "-q", "--quantities", "psd", "-c", "x_V", path, NULL};
-        wall = run(ours, &rss, &st);
-        bad |= st != 0;
+        bench_run o = bench_exec(ours, NULL, NULL);
+        bad |= o.status != 0;
         char label[64];
-        snprintf(label, sizeof label, "fftspec --quantities psd");
-        printf("%-34s %10ld %9.1f %10.3f %12.1f %7d\n", label, sizes[z], (double)bytes / 1e6, wall, rss, st);
+        snprintf(label, sizeof label, "spectrum of %ld samples, CSV in and out", sizes[z]);
+        bench_row("fftspec", label, (double)sizes[z], "samples", o.wall_s, o.rss_mb);
         /* Debian's python3, where python3-numpy and python3-scipy install */
         char *python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
         char *theirs[] = {python, argv[2], path, NULL};
-        double wall2 = run(theirs, &rss, &st);
-        printf("%-34s %10ld %9.1f %10.3f %12.1f %7d%s\n", "numpy loadtxt + scipy periodogram",
-               sizes[z], (double)bytes / 1e6, wall2, rss, st,
-               st ? "   (python3-numpy, python3-scipy installed?)" : "");
-        if (st == 0)
-            printf("%-34s %10s %9s %10.2f\n", "  speed-up of fftspec", "", "", wall2 / wall);
+        bench_run t = bench_exec(theirs, NULL, NULL);
+        if (t.status == 0) {
+            bench_row("scipy", "the same: loadtxt, periodogram, savetxt", (double)sizes[z],
+                      "samples", t.wall_s, t.rss_mb);
+            printf("#   fftspec is %.2f times as fast (target: faster at every size)\n",
+                   t.wall_s / o.wall_s);
+        } else {
+            printf("#   no NumPy/SciPy reference (Debian: python3-numpy python3-scipy)\n");
+        }
+        (void)bytes;
         remove(path);
     }
     return bad;

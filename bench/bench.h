@@ -1,0 +1,91 @@
+/* What the benchmark programs share: running a command with its standard
+ * streams redirected, measuring its wall time and peak RSS, and printing one
+ * row of the common table:
+ *   tool  input  size  wall_s  throughput  peak_RSS_MB */
+#ifndef IMD_BENCH_H
+#define IMD_BENCH_H
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+typedef struct bench_run {
+    double wall_s, rss_mb;
+    int status;
+} bench_run;
+
+static inline double bench_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* argv with stdin from `in` (NULL: /dev/null) and stdout to `out` (NULL:
+ * /dev/null); stderr to /dev/null.  posix_spawn (a vfork in glibc) copies no
+ * pages of this process, so the child's peak RSS is its own. */
+static inline bench_run bench_exec(char *const argv[], const char *in, const char *out)
+{
+    extern char **environ;
+    bench_run r = {0, 0, -1};
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, in ? in : "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, out ? out : "/dev/null",
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    double t0 = bench_now();
+    pid_t pid;
+    int rc = posix_spawnp(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    int st;
+    struct rusage ru;
+    if (rc != 0 || wait4(pid, &st, 0, &ru) < 0)
+        return r;
+    r.wall_s = bench_now() - t0;
+    r.rss_mb = (double)ru.ru_maxrss / 1024;
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return r;
+}
+
+/* Run fn(arg) in a child process and return its result: inputs are made
+ * there, so that this process stays small.  (A spawned command's peak RSS
+ * counts the pages of its parent until it execs, even with vfork.) */
+static inline int bench_in_child(int (*fn)(void *), void *arg)
+{
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0)
+        _exit(fn(arg) == 0 ? 0 : 1);
+    int st;
+    if (pid < 0 || waitpid(pid, &st, 0) < 0)
+        return -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static inline void bench_header(void)
+{
+    printf("%-9s %-56s %17s %9s %22s %11s\n", "tool", "input", "size", "wall_s", "throughput",
+           "peak_RSS_MB");
+}
+
+/* size and throughput in `unit` (MB, frames, readings, samples) */
+static inline void bench_row(const char *tool, const char *input, double size, const char *unit,
+                             double wall_s, double rss_mb)
+{
+    char s[32], t[32], m[16];
+    snprintf(s, sizeof s, "%.4g %s", size, unit);
+    snprintf(t, sizeof t, "%.4g %s/s", size / wall_s, unit);
+    if (rss_mb > 0)
+        snprintf(m, sizeof m, "%.1f", rss_mb);
+    else
+        snprintf(m, sizeof m, "-");
+    printf("%-9s %-56s %17s %9.3f %22s %11s\n", tool, input, s, wall_s, t, m);
+    fflush(stdout);
+}
+
+#endif

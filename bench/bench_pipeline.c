@@ -1,0 +1,127 @@
+/* Benchmark of the whole reduction (docs/performance.md): decode | calib |
+ * fftspec (the Pitot low-pass), stage by stage through files, on the bundled
+ * drop listing and on a long record (a 16 MiB memory, 1.4 million frames).
+ * Usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR] */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bench.h"
+#include "imd_frames.h"
+#include "imd_listing.h"
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return -1;
+    fputs(text, fp);
+    return fclose(fp);
+}
+
+/* A long record of smooth codes about the converter's mid-scale. */
+typedef struct long_job {
+    const char *layout, *listing;
+} long_job;
+
+static int make_long_listing(const char *layout_path, const char *listing, uint64_t *frames)
+{
+    imd_layout L;
+    imd_err err = {0};
+    if (imd_layout_read(&L, layout_path, &err) != IMD_OK)
+        return -1;
+    *frames = imd_frame_geometry_of(&L).frames;
+    int *codes = malloc(sizeof(int) * *frames * 8);
+    uint8_t *ram = calloc(L.ram.last - L.ram.first + 1, 1);
+    if (!codes || !ram)
+        return -1;
+    for (uint64_t k = 0; k < *frames; k++)
+        for (int c = 0; c < 8; c++)
+            codes[k * 8 + (uint64_t)c] = 2064 + (int)lround(300 * sin(0.02 * (double)k + c));
+    imd_pack_frames(&L, codes, *frames, ram, NULL);
+    imd_listing_style style = imd_listing_style_f8();
+    style.copies = 1;
+    style.addr_digits = 8;
+    FILE *fp = fopen(listing, "wb");
+    int rc = fp && imd_listing_write(fp, &L, ram, &style, NULL) == IMD_OK ? 0 : -1;
+    if (fp)
+        fclose(fp);
+    free(codes);
+    free(ram);
+    return rc;
+}
+
+static int make_long(void *arg)
+{
+    const long_job *job = arg;
+    uint64_t frames;
+    return make_long_listing(job->layout, job->listing, &frames);
+}
+
+static int pipeline(const char *tools, const char *listing, const char *layout,
+                    const char *calib_dir, const char *dir, const char *what, double frames)
+{
+    char decode[1024], calib[1024], fftspec[1024], codes[1024], si[1024], filtered[1024];
+    snprintf(decode, sizeof decode, "%s/decode", tools);
+    snprintf(calib, sizeof calib, "%s/calib", tools);
+    snprintf(fftspec, sizeof fftspec, "%s/fftspec", tools);
+    snprintf(codes, sizeof codes, "%s/bench-codes.csv", dir);
+    snprintf(si, sizeof si, "%s/bench-si.csv", dir);
+    snprintf(filtered, sizeof filtered, "%s/bench-filtered.csv", dir);
+    char *d[] = {decode, "-q", "-l", (char *)layout, (char *)listing, NULL};
+    char *c[] = {calib, "-q", "--calib-dir", (char *)calib_dir, "--dp-zero", "0.1", codes, NULL};
+    char *f[] = {fftspec, "-q", "-m", "filter", "--lowpass", "dp_mmH2O=2.5", si, NULL};
+    bench_run rd = bench_exec(d, NULL, codes);
+    bench_run rc = bench_exec(c, NULL, si);
+    bench_run rf = bench_exec(f, NULL, filtered);
+    char label[96];
+    snprintf(label, sizeof label, "%s: decode", what);
+    bench_row("pipeline", label, frames, "frames", rd.wall_s, rd.rss_mb);
+    snprintf(label, sizeof label, "%s: calib", what);
+    bench_row("pipeline", label, frames, "frames", rc.wall_s, rc.rss_mb);
+    snprintf(label, sizeof label, "%s: fftspec --lowpass dp_mmH2O=2.5", what);
+    bench_row("pipeline", label, frames, "frames", rf.wall_s, rf.rss_mb);
+    snprintf(label, sizeof label, "%s: the three stages", what);
+    bench_row("pipeline", label, frames, "frames", rd.wall_s + rc.wall_s + rf.wall_s, 0);
+    remove(codes);
+    remove(si);
+    remove(filtered);
+    /* decode exits 1 where readings are missing; the demo has none */
+    return rd.status != 0 || rc.status > 1 || rf.status != 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 4) {
+        fprintf(stderr, "usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR]\n");
+        return 2;
+    }
+    const char *dir = argc > 4 ? argv[4] : "/tmp";
+    if (!getenv("BENCH_NO_HEADER"))
+        bench_header();
+    char f8[1024], big_layout[1024], big[1024];
+    snprintf(f8, sizeof f8, "%s/f8-layout.ini", argv[3]);
+    int bad = pipeline(argv[1], argv[2], f8, argv[3], dir, "one drop (demo, 408 frames)", 408);
+    snprintf(big_layout, sizeof big_layout, "%s/bench-long.ini", dir);
+    snprintf(big, sizeof big, "%s/bench-long.lst", dir);
+    uint64_t frames = 0;
+    if (write_text(big_layout, "[memory]\nram = 0x00000000-0x00FFFFFF\ndata = 0x00000000-0x00FFFFFF\n"
+                               "reserved =\n[scan]\nrate_hz = 10\nadc_bits = 12\n"
+                               "channels = p q r ax ay az dp spare\nmux = 8 9 10 11 12 13 14 15\n"
+                               "[fault]\nregion = 0x0800-0x09FF\nchannels = r ax az\n"
+                               "threshold_counts = 160\nadded_counts = 256\n") ||
+        bench_in_child(make_long, &(long_job){big_layout, big}) != 0) {
+        fprintf(stderr, "bench_pipeline: cannot write the long record in %s\n", dir);
+        return 1;
+    }
+    imd_layout L;
+    imd_err err = {0};
+    if (imd_layout_read(&L, big_layout, &err) == IMD_OK)
+        frames = imd_frame_geometry_of(&L).frames;
+    bad |= pipeline(argv[1], big, big_layout, argv[3], dir, "long record (16 MiB memory)",
+                    (double)frames);
+    remove(big);
+    remove(big_layout);
+    return bad;
+}
