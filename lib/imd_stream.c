@@ -534,6 +534,8 @@ const char *imd_in_meta(const imd_in *in, const char *key)
 imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missing,
                          imd_err *err)
 {
+    *missing = 0; /* written on every path, errors included */
+    *value = NAN;
     const char *s = in->fields[col];
     if (!s[0]) {
         *missing = 1;
