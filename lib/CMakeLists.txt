@@ -13,6 +13,8 @@ add_library(imudrop STATIC
   imd_spectrum.c
   imd_table.c
   imd_fftspec.c
+  imd_kin.c
+  imd_motion.c
   imd_calib.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})

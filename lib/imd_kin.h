@@ -1,0 +1,99 @@
+/* imd_kin: the seed's programme KIN (Sec. 3.8.5, App. C2, Secs 2.3.4, 3.8.3,
+ * 3.8.4): calibrated rates and accelerations to Euler angles, velocities,
+ * trajectory, airspeed and the simulator's initial conditions.
+ *
+ * Axes (App. C2.1): body Oxyz with Oz down the axis of symmetry, O the IMU's
+ * virtual origin; inertial IXYZ with I at O at t = 0 and IZ down the local
+ * vertical.  Euler angles phi, theta, psi as Eqn 2.21/2.23 (L_IO). */
+#ifndef IMD_KIN_H
+#define IMD_KIN_H
+
+#include <stddef.h>
+
+#include <gsl/gsl_interp.h>
+
+#include "imd_err.h"
+
+enum { IMD_KIN_P, IMD_KIN_Q, IMD_KIN_R, IMD_KIN_AX, IMD_KIN_AY, IMD_KIN_AZ, IMD_KIN_DP,
+       IMD_KIN_NCH };
+
+/* A drop's reduction configuration (drops/NAME.ini; format in docs/kin.md). */
+typedef struct imd_kin_config {
+    char name[96];
+    double phi0, theta0, psi0;   /* rad: the initial Euler angles (from film; psi0 = 0) */
+    double z0;                   /* m: the suspension point lies z0 above O on the axis (C2.8) */
+    double g;                    /* m/s^2: local gravity (C2.6) */
+    double accel_pos[3][3];      /* m: the x, y, z accelerometers' centres wrt O (C2.7) */
+    double bias[IMD_KIN_NCH];    /* added to each channel, in its unit */
+    double rho;                  /* kg/m^3: from the station's temperature and pressure */
+    double F1, F2;               /* Pitot factors (3.8.4): U_inf/U_i and the canopy's */
+    double F2_t0, F2_t1;         /* s: F2 ramps from 1 at F2_t0 to F2 at F2_t1 (Fig. 3.52) */
+    double t_sub;                /* s: w_N replaces w_O until then (C2.4); INFINITY: always */
+    double z_cp, z_nose, z_ref;  /* m: points on the axis: canopy cp, store nose, P of the ICs */
+    int spline_derivative;       /* 1: p' q' r' from the interpolant's slope, not TRPLS */
+    double step;                 /* s: output step */
+    double t_ic;                 /* s: time of the initial conditions */
+} imd_kin_config;
+
+imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err);
+
+/* The sampled inputs, interpolated between samples by Steffen's monotone cubic
+ * (as calib's curves), and the rate derivatives at the samples by the seed's
+ * TRPLS rule (3.8.3). */
+typedef struct imd_kin_signals {
+    size_t n;
+    double *t;
+    double *x[IMD_KIN_NCH];   /* p q r (rad/s), ax ay az (m/s^2), dp (mm H2O) */
+    double *rate_dot[3];      /* p', q', r' at the samples (rad/s^2) */
+    int have_dp;
+    gsl_interp *interp[IMD_KIN_NCH + 3];
+    gsl_interp_accel *accel[IMD_KIN_NCH + 3];
+} imd_kin_signals;
+
+/* Take the n samples (times strictly increasing); copies them. */
+imd_status imd_kin_signals_init(imd_kin_signals *s, size_t n, const double *t,
+                                double *const x[IMD_KIN_NCH], imd_err *err);
+void imd_kin_signals_free(imd_kin_signals *s);
+
+/* The TRPLS rule: the mean of the backward and forward slopes when both have
+ * the same sign, else zero; one-sided at the ends. */
+void imd_trpls(const double *t, const double *x, size_t n, double *dx);
+
+/* One output row. */
+typedef struct imd_kin_state {
+    double t;
+    double phi, theta, psi;          /* rad */
+    double p, q, r;                  /* rad/s, bias-corrected */
+    double u, v, w;                  /* m/s: O in body axes */
+    double X, Y, Z;                  /* m: the reference point P in inertial axes */
+    double uP, vP, wP;               /* m/s: P in body axes */
+    double ucp, vcp, wcp, Vcp;       /* m/s: the canopy centre of pressure */
+    double alpha_cp, beta_cp;        /* rad (2.10, 2.11) */
+    double Vnose, alpha_r_nose;      /* m/s, rad: resultant at the nose (2.7, 2.8) */
+    double wN;                       /* m/s: Pitot airspeed at the nose; NAN: none */
+    double attitude, gamma;          /* rad (2.28, 2.29) */
+    double omega_I[3], omega_XY, delta; /* rad/s, rad/s, rad (2.30-2.33) */
+    int substituted;                 /* w_O was w_N here */
+    int no_airspeed;                 /* dp <= 0 where w_N was wanted */
+} imd_kin_state;
+
+typedef int (*imd_kin_sink)(const imd_kin_state *s, void *user);
+
+typedef struct imd_kin_result {
+    double t_end;        /* the last output time */
+    int stopped_theta;   /* integration stopped: theta within 0.5 deg of +-90 deg */
+    double theta_stop;   /* rad */
+    long no_airspeed;    /* rows where w_N was wanted but dp <= 0 */
+    imd_kin_state ic;    /* the state at cfg->t_ic (if reached) */
+    int have_ic;
+} imd_kin_result;
+
+/* Integrate (GSL odeiv2 msadams through the driver) from the first sample to
+ * 0.2 s before the last, calling sink at every output step. */
+imd_status imd_kin_run(const imd_kin_config *cfg, imd_kin_signals *sig, imd_kin_sink sink,
+                       void *user, imd_kin_result *res, imd_err *err);
+
+/* L_IO of Eqn 2.23 (body to inertial), row-major. */
+void imd_kin_lio(double phi, double theta, double psi, double L[3][3]);
+
+#endif

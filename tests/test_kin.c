@@ -1,0 +1,269 @@
+/* kin against prescribed rigid-body motions whose sensor signals are computed
+ * exactly (lib/imd_motion): the swinging, descending store; at rest upright;
+ * a pure spin; large lever arms, where leaving their terms out must fail. */
+#include <stdlib.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "imd_kin.h"
+#include "imd_motion.h"
+#include "imd_test.h"
+
+enum { MAXROWS = 1000 };
+
+typedef struct rows {
+    int n;
+    imd_kin_state s[MAXROWS];
+} rows;
+
+static int keep(const imd_kin_state *s, void *user)
+{
+    rows *r = user;
+    if (r->n < MAXROWS)
+        r->s[r->n++] = *s;
+    return 0;
+}
+
+static imd_kin_config config_for(const imd_motion *m, const double pos[3][3])
+{
+    imd_kin_config c;
+    memset(&c, 0, sizeof c);
+    double e[3], d[3];
+    imd_motion_euler(m, 0, e, d);
+    c.phi0 = e[0], c.theta0 = e[1], c.psi0 = e[2];
+    c.z0 = m->z0;
+    c.g = 9.8125;
+    memcpy(c.accel_pos, pos, sizeof c.accel_pos);
+    c.rho = 1.2;
+    c.F1 = 1.11, c.F2 = 1;
+    c.t_sub = -1;
+    c.z_cp = -3, c.z_nose = 0.4, c.z_ref = -3;
+    c.step = 0.1;
+    c.t_ic = 8;
+    return c;
+}
+
+typedef struct errors {
+    double angle_deg, velocity, position;
+} errors;
+
+/* Sample at `rate` for `seconds`, run kin, compare with the truth. */
+static errors run_case(const char *name, const imd_motion *m, const double pos[3][3],
+                       imd_kin_config c, double rate, double seconds, rows *out)
+{
+    size_t n = (size_t)(seconds * rate) + 1;
+    double *t = malloc(n * sizeof *t), *x[IMD_KIN_NCH];
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        x[k] = malloc(n * sizeof **x);
+    for (size_t i = 0; i < n; i++) {
+        double s[7];
+        t[i] = (double)i / rate;
+        imd_motion_sensors(m, t[i], pos, c.g, c.F1 * c.F2, c.rho, s);
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            x[k][i] = s[k];
+    }
+    imd_kin_signals sig;
+    imd_err err = {0};
+    errors e = {0, 0, 0};
+    CHECK_INT(imd_kin_signals_init(&sig, n, t, x, &err), IMD_OK);
+    imd_kin_result res;
+    out->n = 0;
+    CHECK_INT(imd_kin_run(&c, &sig, keep, out, &res, &err), IMD_OK);
+    CHECK(out->n > 0);
+    /* the truth of P's position: O's inertial velocity integrated finely (Simpson) */
+    double XO[3] = {0, 0, 0}, tt = 0, dt = 1e-3;
+    for (int i = 0; i < out->n; i++) {
+        const imd_kin_state *s = &out->s[i];
+        while (tt < s->t - 1e-12) {
+            double V0[3], V1[3], V2[3];
+            imd_motion_velocity(m, tt, V0);
+            imd_motion_velocity(m, tt + dt / 2, V1);
+            imd_motion_velocity(m, tt + dt, V2);
+            for (int k = 0; k < 3; k++)
+                XO[k] += dt / 6 * (V0[k] + 4 * V1[k] + V2[k]);
+            tt += dt;
+        }
+        double ea[3], ed[3], v[3], L[3][3];
+        imd_motion_euler(m, s->t, ea, ed);
+        imd_motion_velocity_body(m, s->t, v);
+        imd_kin_lio(ea[0], ea[1], ea[2], L);
+        double got_e[3] = {s->phi, s->theta, s->psi}, got_v[3] = {s->u, s->v, s->w};
+        double got_x[3] = {s->X, s->Y, s->Z};
+        for (int k = 0; k < 3; k++) {
+            e.angle_deg = fmax(e.angle_deg, fabs(got_e[k] - ea[k]) * 180 / M_PI);
+            e.velocity = fmax(e.velocity, fabs(got_v[k] - v[k]));
+            e.position = fmax(e.position, fabs(got_x[k] - (XO[k] + L[k][2] * c.z_ref)));
+        }
+    }
+    printf("%-34s %3d rows to t = %5.1f s: worst %.5f deg, %.5f m/s, %.4f m\n", name, out->n,
+           out->s[out->n - 1].t, e.angle_deg, e.velocity, e.position);
+    imd_kin_signals_free(&sig);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(x[k]);
+    free(t);
+    return e;
+}
+
+static rows buf;
+
+static void test_swinging_descent(void)
+{
+    /* a 0.2 Hz swing of 10 and 6 deg, a slow spin, descending at 6 m/s: like a drop */
+    imd_motion m = {0.02, 0.17, 0.2, 0.3, -0.03, 0.10, 0.21, 1.1, 0.05, 4.0, 0.6, 0.4, 6.0, 2.0};
+    const double pos[3][3] = {{0.05, 0.01, -0.02}, {-0.01, 0.04, 0.02}, {0.01, -0.01, 0.03}};
+    imd_kin_config c = config_for(&m, pos);
+    errors e = run_case("swinging, spinning, descending", &m, pos, c, 10, 40.4, &buf);
+    CHECK(buf.s[buf.n - 1].t > 40.1 && buf.s[buf.n - 1].t < 40.2 + 1e-9); /* stops 0.2 s early */
+    CHECK(e.angle_deg < 0.01);
+    CHECK(e.velocity < 0.05);
+    CHECK(e.position < 0.5);
+}
+
+static void test_at_rest(void)
+{
+    imd_motion m = {0};
+    m.descent_tau = 1;
+    const double pos[3][3] = {{0.05, 0, 0}, {0, 0.05, 0}, {0, 0, 0.05}};
+    imd_kin_config c = config_for(&m, pos);
+    errors e = run_case("upright at rest", &m, pos, c, 10, 40.4, &buf);
+    CHECK(e.angle_deg < 1e-9);
+    CHECK(e.velocity < 1e-9);
+    CHECK(e.position < 1e-8);
+}
+
+static void test_pure_spin(void)
+{
+    imd_motion m = {0};
+    m.psi_rate = 2.0; /* rad/s about z: the accelerometers off the axis feel the centripetal term */
+    m.descent_tau = 1;
+    const double pos[3][3] = {{0.06, 0.02, 0}, {0.03, 0.07, 0}, {0.02, 0.01, 0.05}};
+    imd_kin_config c = config_for(&m, pos);
+    errors e = run_case("pure spin about z", &m, pos, c, 10, 40.4, &buf);
+    CHECK(e.angle_deg < 0.01);
+    CHECK(e.velocity < 1e-6);
+    CHECK(e.position < 1e-5);
+    CHECK_NEAR(buf.s[100].psi, 2.0 * buf.s[100].t, 1e-6);
+}
+
+static void test_lever_arms(void)
+{
+    /* accelerometers half a metre from O: with their terms kin holds; without, it drifts */
+    imd_motion m = {0.0, 0.25, 0.3, 0.0, 0.0, 0.2, 0.33, 0.7, 0.3, 4.0, 0.0, 0.0, 5.0, 2.0};
+    const double pos[3][3] = {{0.5, 0.2, -0.3}, {-0.3, 0.5, 0.2}, {0.2, -0.4, 0.5}};
+    imd_kin_config c = config_for(&m, pos);
+    errors with = run_case("large lever arms, with their terms", &m, pos, c, 10, 40.4, &buf);
+    c.spline_derivative = 1; /* the option: the slope of the interpolant, against TRPLS */
+    errors spline = run_case("large lever arms, spline p' q' r'", &m, pos, c, 10, 40.4, &buf);
+    c.spline_derivative = 0;
+    CHECK(spline.position < 0.5);
+    CHECK(spline.position < 0.8 * with.position);
+    CHECK(spline.velocity < with.velocity);
+    memset(c.accel_pos, 0, sizeof c.accel_pos);
+    errors without = run_case("large lever arms, terms left out", &m, pos, c, 10, 40.4, &buf);
+    /* TRPLS flattens p' q' r' at every extremum of the rates: with arms of half a
+     * metre that costs this vigorous swing 0.65 m in 40 s (measured) */
+    CHECK(with.velocity < 0.05);
+    CHECK(with.position < 1.0);
+    CHECK(without.velocity > 10 * with.velocity);
+    CHECK(without.position > 1.0);
+}
+
+static void test_pitot_substitution(void)
+{
+    /* w_N replaces w_O for the first 5 s: the velocity must still match the truth */
+    imd_motion m = {0.02, 0.17, 0.2, 0.3, -0.03, 0.10, 0.21, 1.1, 0.05, 4.0, 0.6, 0.4, 6.0, 2.0};
+    const double pos[3][3] = {{0.05, 0.01, -0.02}, {-0.01, 0.04, 0.02}, {0.01, -0.01, 0.03}};
+    imd_kin_config c = config_for(&m, pos);
+    c.t_sub = 5;
+    errors e = run_case("Pitot substitution until 5 s", &m, pos, c, 10, 40.4, &buf);
+    int substituted = 0;
+    for (int i = 0; i < buf.n; i++)
+        substituted += buf.s[i].substituted;
+    CHECK(substituted >= 40 && substituted <= 51); /* 0.1 .. 4.9 s, where dp > 0 */
+    CHECK(e.velocity < 0.05);
+    CHECK(e.position < 0.5);
+}
+
+static void test_trpls(void)
+{
+    double t[6] = {0, 1, 2, 3, 4, 5}, x[6] = {0, 1, 3, 2, 2, 4}, d[6];
+    imd_trpls(t, x, 6, d);
+    CHECK_NEAR(d[0], 1, 0);   /* one-sided at the ends */
+    CHECK_NEAR(d[1], 1.5, 0); /* both slopes up: their mean */
+    CHECK_NEAR(d[2], 0, 0);   /* up then down: zero */
+    CHECK_NEAR(d[3], 0, 0);   /* down then flat: zero (not the same sign) */
+    CHECK_NEAR(d[4], 0, 0);
+    CHECK_NEAR(d[5], 2, 0);
+}
+
+static void test_pendulum_ic(void)
+{
+    /* C2.8: V_O(0) = w(0) x (0, 0, z0): p = 0.1, q = -0.2 rad/s, z0 = 4 m: u = -0.8, v = -0.4 */
+    double t[3] = {0, 0.1, 0.2}, p[3] = {0.1, 0.1, 0.1}, q[3] = {-0.2, -0.2, -0.2}, zero[3] = {0},
+           az[3] = {-9.8125, -9.8125, -9.8125};
+    double *x[IMD_KIN_NCH] = {p, q, zero, zero, zero, az, NULL};
+    imd_kin_signals sig;
+    imd_kin_signals_init(&sig, 3, t, x, NULL);
+    imd_motion m = {0};
+    const double pos[3][3] = {{0}};
+    imd_kin_config c = config_for(&m, pos);
+    c.z0 = 4;
+    imd_kin_result res;
+    rows r = {0};
+    imd_kin_run(&c, &sig, keep, &r, &res, NULL);
+    CHECK(r.n >= 1);
+    CHECK_NEAR(r.s[0].u, -0.2 * 4, 1e-12);
+    CHECK_NEAR(r.s[0].v, -0.1 * 4, 1e-12);
+    CHECK_NEAR(r.s[0].w, 0, 0);
+    imd_kin_signals_free(&sig);
+}
+
+static void test_theta_ninety(void)
+{
+    /* the store pitching over past 90 deg: kin stops and says so, with no NaN */
+    imd_motion m = {0};
+    m.theta_amp = 1.7, m.theta_hz = 0.02, m.descent_tau = 1;
+    const double pos[3][3] = {{0}};
+    imd_kin_config c = config_for(&m, pos);
+    size_t n = 400;
+    double t[400], *x[IMD_KIN_NCH];
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        x[k] = calloc(n, sizeof **x);
+    for (size_t i = 0; i < n; i++) {
+        double s[7];
+        t[i] = (double)i / 10;
+        imd_motion_sensors(&m, t[i], pos, c.g, 1.11, 1.2, s);
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            x[k][i] = s[k];
+    }
+    imd_kin_signals sig;
+    imd_kin_signals_init(&sig, n, t, x, NULL);
+    imd_kin_result res;
+    buf.n = 0;
+    CHECK_INT(imd_kin_run(&c, &sig, keep, &buf, &res, NULL), IMD_OK);
+    CHECK(res.stopped_theta);
+    CHECK(fabs(fabs(res.theta_stop) - M_PI / 2) < 0.01);
+    int nan = 0;
+    for (int i = 0; i < buf.n; i++)
+        nan += isnan(buf.s[i].phi) || isnan(buf.s[i].theta) || isnan(buf.s[i].u);
+    CHECK_INT(nan, 0);
+    printf("theta ramp: stopped at theta = %.3f deg, t = %.1f s, %d rows, none NaN\n",
+           res.theta_stop * 180 / M_PI, res.t_end, buf.n);
+    imd_kin_signals_free(&sig);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(x[k]);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    test_trpls();
+    test_pendulum_ic();
+    test_at_rest();
+    test_pure_spin();
+    test_swinging_descent();
+    test_lever_arms();
+    test_pitot_substitution();
+    test_theta_ninety();
+    return TEST_REPORT();
+}

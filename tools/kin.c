@@ -1,0 +1,229 @@
+/* kin: calibrated signals -> Euler angles, velocities, trajectory, airspeed and the
+ * simulator's initial conditions (docs/kin.md). */
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "imd_kin.h"
+#include "imd_table.h"
+#include "imd_tool.h"
+
+static const imd_opt options[] = {
+    {"drop", 'd', "FILE", NULL, "the drop's reduction configuration (drops/*.ini; required)"},
+    {"step", 0, "S", NULL, "output step, instead of the configuration's (0.1 s in the seed)"},
+    {"ic", 0, "FILE", NULL, "write the simulator's initial conditions to FILE"},
+    {"ic-time", 0, "S", NULL, "time of the initial conditions, instead of the configuration's"},
+    {"no-bias", 0, NULL, NULL, "leave out the configuration's bias corrections (applied upstream)"},
+    {"quiet", 'q', NULL, NULL, "no summary on standard error"},
+};
+
+static const imd_tool_doc doc = {
+    .name = "kin",
+    .version = IMD_VERSION,
+    .purpose = "kin - Euler angles, velocities, trajectory and airspeed of a drop from its calibrated signals",
+    .synopsis = "--drop FILE [OPTION]... [STREAM]",
+    .description =
+        "Reads calibrated signals (calib's stream, possibly through fftspec: t_s, p_rad_s, "
+        "q_rad_s, r_rad_s, ax_m_s2, ay_m_s2, az_m_s2 and, if there, dp_mmH2O) and integrates the "
+        "seed's kinematics (programme KIN, Sec. 3.8.5, App. C2): the Euler angles by Eqn 2.21 "
+        "from the initial angles of the drop configuration, the body-axis velocity of the IMU's "
+        "virtual origin O by Eqn C2.7 with each accelerometer's lever arm, gravity by C2.6 and "
+        "the pendulum initial velocity of C2.8, and the trajectory of a reference point P by "
+        "C2.9-C2.10, all with one Adams integrator (GSL odeiv2 msadams) with error control.\n\n"
+        "The Pitot airspeed at the nose, w_N = F1 F2(t) sqrt(2 dp / rho) (Sec. 3.8.4), replaces "
+        "w_O until the configuration's substitution time (C2.4), or always. A dp that is not "
+        "positive gives no airspeed: never the root of a negative number.\n\n"
+        "Output every step (0.1 s) until 0.2 s before the last sample, as in the seed; with "
+        "--ic the state at the initial-conditions time goes to a file for the simulator. The "
+        "integration stops, and says so, where theta comes within 0.5 deg of +-90 deg, where the "
+        "Euler angles of Eqn 2.21 are singular.",
+    .exit_status = "0 done\n"
+                   "1 done, but theta reached +-90 deg, or the airspeed was wanted where dp was "
+                   "not positive: the output stops there, or is flagged\n" IMD_EXIT_STATUS_COMMON,
+    .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo.ini",
+    .see_also = "calib(1), fftspec(1), docs/kin.md",
+    .opts = options,
+    .nopts = sizeof options / sizeof options[0],
+};
+
+static const char *const input_cols[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
+                                                     "ay_m_s2", "az_m_s2", "dp_mmH2O"};
+
+static int write_row(const imd_kin_state *s, void *user)
+{
+    imd_out *out = user;
+    const double d = 180 / M_PI;
+    double v[] = {s->t, s->phi * d, s->theta * d, s->psi * d, s->p, s->q, s->r, s->u, s->v, s->w,
+                  s->X, s->Y, s->Z, s->uP, s->vP, s->wP, s->Vcp, s->alpha_cp * d, s->beta_cp * d,
+                  s->Vnose, s->alpha_r_nose * d, s->wN, s->attitude * d, s->gamma * d,
+                  s->omega_I[0], s->omega_I[1], s->omega_I[2], s->omega_XY, s->delta * d};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        imd_out_double(out, v[i]);
+    imd_out_text(out, s->no_airspeed ? "kin:N" : s->substituted ? "kin:W" : "");
+    imd_out_end_row(out);
+    return out->failed;
+}
+
+static int write_ic(const char *path, const imd_kin_state *s, const imd_kin_config *c,
+                    const char *source, imd_err *err)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return imd_err_set(err, IMD_EIO, path, 0, "cannot write");
+    const double d = 180 / M_PI;
+    char v[32];
+    fprintf(fp, "; imudrop initial conditions for the simulator (docs/kin.md), from kin %s\n"
+                "; source: %s; drop configuration: %s\n[initial_conditions]\n",
+            IMD_VERSION, source, c->name[0] ? c->name : "-");
+#define KEY(name, value)                                                                       \
+    do {                                                                                       \
+        imd_format_double(v, sizeof v, (value));                                               \
+        fprintf(fp, "%s = %s\n", name, v);                                                     \
+    } while (0)
+    KEY("t_s", s->t);
+    KEY("point_z_m", c->z_ref);
+    KEY("phi_deg", s->phi * d);
+    KEY("theta_deg", s->theta * d);
+    KEY("psi_deg", s->psi * d);
+    KEY("u_m_s", s->uP);
+    KEY("v_m_s", s->vP);
+    KEY("w_m_s", s->wP);
+    KEY("p_rad_s", s->p);
+    KEY("q_rad_s", s->q);
+    KEY("r_rad_s", s->r);
+    KEY("X_m", s->X);
+    KEY("Y_m", s->Y);
+    KEY("Z_m", s->Z);
+#undef KEY
+    if (fclose(fp) != 0)
+        return imd_err_set(err, IMD_EIO, path, 0, "write failed");
+    return IMD_OK;
+}
+
+int main(int argc, char **argv)
+{
+    imd_args args;
+    int status = imd_tool_start(&doc, argc, argv, &args);
+    if (status >= 0)
+        return status;
+    gsl_set_error_handler_off(); /* every GSL status is checked */
+
+    imd_err err = {0};
+    imd_kin_config cfg;
+    imd_table table = {0};
+    imd_kin_signals sig = {0};
+    imd_out out = {0};
+    double *cols[IMD_KIN_NCH] = {0}, *times = NULL, rate;
+    imd_kin_result res;
+
+    if (args.noperands > 1) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "one stream at most, %d given", args.noperands);
+        goto fail;
+    }
+    if (!imd_arg_given(&doc, &args, "drop")) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--drop FILE is required");
+        goto fail;
+    }
+    if (imd_kin_config_read(&cfg, imd_arg_str(&doc, &args, "drop"), &err) ||
+        imd_arg_double(&doc, &args, "step", 1e-4, 1e4, &cfg.step, &err) ||
+        imd_arg_double(&doc, &args, "ic-time", -1e9, 1e9, &cfg.t_ic, &err))
+        goto fail;
+    int no_bias = imd_arg_given(&doc, &args, "no-bias");
+    if (no_bias)
+        memset(cfg.bias, 0, sizeof cfg.bias);
+    if (imd_table_read(&table, args.noperands ? args.operand[0] : NULL, &err))
+        goto fail;
+    times = malloc((table.nrows ? table.nrows : 1) * sizeof *times);
+    if (!times) {
+        imd_err_set(&err, IMD_ENOMEM, NULL, 0, "out of memory");
+        goto fail;
+    }
+    if (imd_table_times(&table, times, &rate, &err))
+        goto fail;
+    for (int k = 0; k < IMD_KIN_NCH; k++) {
+        int c = imd_in_col(&table.in, input_cols[k]);
+        if (c < 0 && k == IMD_KIN_DP)
+            continue; /* no Pitot channel: no airspeed */
+        if (c < 0) {
+            imd_err_set(&err, IMD_EINPUT, table.in.name, 0, "no column '%s'", input_cols[k]);
+            goto fail;
+        }
+        size_t missing;
+        cols[k] = malloc(table.nrows * sizeof *cols[k]);
+        if (!cols[k] || imd_table_numbers(&table, (size_t)c, cols[k], &missing, &err))
+            goto fail;
+        for (size_t r = 0; missing && r < table.nrows; r++)
+            if (isnan(cols[k][r])) {
+                imd_err_set(&err, IMD_EINPUT, table.in.name, table.line[r],
+                            "column '%s' is missing at t = %g s: kin needs every sample (fftspec "
+                            "--fill linear bridges gaps)",
+                            input_cols[k], times[r]);
+                goto fail;
+            }
+    }
+    if (imd_kin_signals_init(&sig, table.nrows, times, cols, &err))
+        goto fail;
+    imd_table_drop_cells(&table);
+
+    if (imd_out_init(&out, stdout, NULL, &err))
+        goto fail;
+    imd_out_provenance(&out, &table.in);
+    const char *upstream = imd_in_meta(&table.in, "fftspec.bias");
+    char summary[256];
+    snprintf(summary, sizeof summary, "kinematics of %s; biases %s", cfg.name[0] ? cfg.name : "-",
+             no_bias ? (upstream ? "applied upstream by fftspec" : "none")
+                     : "from the drop configuration");
+    imd_out_history(&out, doc.name, doc.version, args.history, summary);
+    char rho[32];
+    imd_format_double(rho, sizeof rho, cfg.rho);
+    imd_out_meta(&out, "kin.drop", "%s", cfg.name[0] ? cfg.name : "-");
+    imd_out_meta(&out, "kin.rho_kg_m3", "%s", rho);
+    if (!no_bias && upstream)
+        imd_out_meta(&out, "kin.warning", "fftspec corrected biases upstream and the drop "
+                                          "configuration's are applied too: give --no-bias?");
+    static const char *const names[] = {
+        "t_s", "phi_deg", "theta_deg", "psi_deg", "p_rad_s", "q_rad_s", "r_rad_s", "u_O_m_s",
+        "v_O_m_s", "w_O_m_s", "X_P_m", "Y_P_m", "Z_P_m", "u_P_m_s", "v_P_m_s", "w_P_m_s",
+        "V_cp_m_s", "alpha_cp_deg", "beta_cp_deg", "V_nose_m_s", "alpha_r_nose_deg", "w_N_m_s",
+        "attitude_deg", "gamma_deg", "omega_X_rad_s", "omega_Y_rad_s", "omega_Z_rad_s",
+        "omega_XY_rad_s", "delta_deg", "flags"};
+    imd_out_header(&out, names, sizeof names / sizeof names[0]);
+    if (imd_kin_run(&cfg, &sig, write_row, &out, &res, &err) || imd_out_flush(&out, &err))
+        goto fail;
+    if (imd_arg_given(&doc, &args, "ic")) {
+        if (!res.have_ic) {
+            imd_err_set(&err, IMD_EUSAGE, NULL, 0,
+                        "the initial-conditions time %g s lies past the output's end (%g s)",
+                        cfg.t_ic, res.t_end);
+            goto fail;
+        }
+        if (write_ic(imd_arg_str(&doc, &args, "ic"), &res.ic, &cfg, table.in.name, &err))
+            goto fail;
+    }
+    if (!imd_arg_given(&doc, &args, "quiet")) {
+        fprintf(stderr, "kin: %s: %zu samples at %g Hz, output to t = %g s\n", table.in.name,
+                sig.n, rate, res.t_end);
+        if (res.stopped_theta)
+            fprintf(stderr, "kin: theta reached %.2f deg at t = %g s: Eqn 2.21 is singular at "
+                            "+-90 deg; the output stops there\n",
+                    res.theta_stop * 180 / M_PI, res.t_end);
+        if (res.no_airspeed)
+            fprintf(stderr, "kin: %ld rows wanted the Pitot airspeed where dp was not positive "
+                            "(flagged kin:N; low-pass dp first: fftspec)\n",
+                    res.no_airspeed);
+    }
+    status = res.stopped_theta || res.no_airspeed ? IMD_EXIT_PARTIAL : IMD_EXIT_OK;
+    goto done;
+fail:
+    status = imd_tool_fail(&doc, &err);
+done:
+    imd_out_free(&out);
+    imd_kin_signals_free(&sig);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(cols[k]);
+    free(times);
+    imd_table_free(&table);
+    return status;
+}
