@@ -72,7 +72,23 @@ static int handle(void *user, const char *section, const char *name, const char 
         c->t_sub = INFINITY;
         return 1;
     }
-    int n = strstr(name, "_position_m") || IS("pitot", "F2_ramp_s") ? (name[0] == 'F' ? 2 : 3) : 1;
+    static const struct { const char *section, *name; int n; } keys[] = {
+        {"initial", "phi_deg", 1}, {"initial", "theta_deg", 1}, {"initial", "psi_deg", 1},
+        {"initial", "suspension_above_O_m", 1}, {"imu", "g_m_s2", 1},
+        {"imu", "ax_position_m", 3}, {"imu", "ay_position_m", 3}, {"imu", "az_position_m", 3},
+        {"bias", "p_rad_s", 1}, {"bias", "q_rad_s", 1}, {"bias", "r_rad_s", 1},
+        {"bias", "ax_m_s2", 1}, {"bias", "ay_m_s2", 1}, {"bias", "az_m_s2", 1},
+        {"bias", "dp_mmH2O", 1}, {"pitot", "F1", 1}, {"pitot", "F2", 1},
+        {"pitot", "F2_ramp_s", 2}, {"pitot", "temperature_C", 1}, {"pitot", "pressure_hPa", 1},
+        {"pitot", "substitute_until_s", 1}, {"points", "cp_z_m", 1}, {"points", "nose_z_m", 1},
+        {"points", "reference_z_m", 1}, {"output", "step_s", 1},
+        {"output", "initial_conditions_s", 1}};
+    int n = 0;
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        if (IS(keys[i].section, keys[i].name))
+            n = keys[i].n;
+    if (!n)
+        return bad(x, section, name, "unknown key");
     if (numbers(value, v, n) != 0)
         return bad(x, section, name, n == 1 ? "not a number" : "not the numbers it needs");
     if (IS("initial", "phi_deg")) {

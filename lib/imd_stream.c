@@ -156,6 +156,8 @@ void imd_out_int(imd_out *out, long value)
 
 int imd_format_double(char *buf, size_t size, double value)
 {
+    if (value == 0)
+        value = 0; /* -0 is written 0: a sign on nothing is noise in a table */
     /* 15 significant digits when they read back to the same double (0.1, not
      * 0.10000000000000001), else 17, which always do; 16 is not tried: it
      * seldom helps and costs another printf and strtod on every number */

@@ -164,3 +164,18 @@ imd_cli(bad_decode_cut_in_a_byte 1 --stderr ":6: damaged line: byte 4 has 1 hex 
 imd_cli(bad_encode_layout 3 --one-line --stderr "bad-layout.ini:6: scan.rate_hz" -- encode -l tests/data/bad-layout.ini tests/golden/decode_tiny.csv)
 imd_cli(bad_fftspec_unknown_option 2 --one-line --stderr "unknown option '-z'" -- fftspec -z)
 imd_cli(bad_encode_unknown_option 2 --one-line --stderr "unknown option '--nope'" -- encode --nope)
+
+# kin
+set(KIN_DEMO "decode -q drops/demo/demo.lst | calib -q")
+imd_cli(kin_demo 0 --stdout-has "t_s,phi_deg,theta_deg,psi_deg,p_rad_s,q_rad_s,r_rad_s,u_O_m_s,v_O_m_s,w_O_m_s,X_P_m,Y_P_m,Z_P_m" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini")
+imd_cli(kin_rows 0 --stdout-has "406 40.5" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini | grep -v '^#' | tail -n +2 | awk -F, 'END { print NR, $1 }'")
+imd_cli(kin_history 0 --stdout-has "# kin 0.1.0 | --quiet --drop=drops/demo/demo.ini | kinematics of demo (synthetic, BB24-like)" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini")
+imd_cli(kin_ic 0 --stdout-has "t_s = 8" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic > /dev/null && cat $IMD_WORK/ic")
+imd_cli(kin_ic_late 2 --one-line --stderr "lies past the output's end" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic --ic-time 99")
+imd_cli(kin_no_drop 2 --one-line --stderr "--drop FILE is required" -- kin tests/golden/calib_demo.csv)
+imd_cli(kin_bad_drop 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- kin --drop tests/data/bad-layout.ini tests/golden/calib_demo.csv)
+imd_cli(kin_missing_drop 4 --one-line --stderr "cannot open drop configuration" -- kin --drop tests/data/nonexistent.ini tests/golden/calib_demo.csv)
+imd_cli(kin_no_column 3 --one-line --stderr "no column 'q_rad_s'" -- sh -c "sed 's/,q_rad_s,/,qq_rad_s,/' tests/golden/calib_demo.csv | kin --drop drops/demo/demo.ini")
+imd_cli(kin_missing_sample 3 --one-line --stderr "column 'r_rad_s' is missing at t = 0.1 s" -- sh -c "${KIN_DEMO} | awk -F, 'BEGIN { OFS = \",\" } /^0.1,/ { $4 = \"\" } { print }' | kin --drop drops/demo/demo.ini")
+imd_cli(kin_unsorted 3 --one-line --stderr "does not follow" -- kin --drop drops/demo/demo.ini tests/data/bad/unsorted.csv)
+imd_cli(kin_help 0 --stdout-has "Usage: kin --drop FILE [OPTION]... [STREAM]" -- kin --help)
