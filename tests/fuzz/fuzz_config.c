@@ -1,7 +1,9 @@
-/* The configuration readers: any bytes as a layout file and as a
- * calibration set (whose table and curve paths then lead nowhere). */
+/* The configuration readers: any bytes as a layout file, as a calibration
+ * set (whose table and curve paths then lead nowhere) and as a drop's
+ * reduction configuration. */
 #include "fuzz.h"
 #include "imd_calib.h"
+#include "imd_kin.h"
 #include "imd_layout.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -15,6 +17,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     imd_calib_set set;
     if (imd_calib_read(&set, path, &err) == IMD_OK)
         imd_calib_free(&set);
+    imd_kin_config kin;
+    imd_kin_config_read(&kin, path, &err);
     remove(path);
     return 0;
 }

@@ -1,0 +1,196 @@
+/* The whole chain in a closed loop: a prescribed motion's true sensor inputs,
+ * forward through the post-trial calibration curves with hysteresis and the
+ * acquisition table to 12-bit codes, packed into the F8 memory, written as a
+ * tape listing; then decode, calib and kin; the result against the truth. */
+#include <stdlib.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "imd_calib.h"
+#include "imd_decode.h"
+#include "imd_kin.h"
+#include "imd_listing.h"
+#include "imd_motion.h"
+#include "imd_table.h"
+#include "imd_test.h"
+
+static const char *const channel[8] = {"p", "q", "r", "ax", "ay", "az", "dp", "spare"};
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    imd_err err = {0};
+    imd_layout L;
+    imd_calib_set set;
+    CHECK_INT(imd_layout_read(&L, IMD_CALIB_DIR "/f8-layout.ini", &err), IMD_OK);
+    CHECK_INT(imd_calib_read(&set, IMD_CALIB_DIR "/post-trial.ini", &err), IMD_OK);
+    if (err.status)
+        return TEST_REPORT();
+    uint64_t nframes = imd_frame_geometry_of(&L).frames; /* 408 */
+
+    /* a drop-like motion: 10 and 6 deg swings at 0.2 Hz, a slow spin, 6 m/s descent */
+    imd_motion m = {0.02, 0.17, 0.2, 0.3, -0.03, 0.10, 0.21, 1.1, 0.05, 4.0, 0.6, 0.4, 6.0, 2.0};
+    const double pos[3][3] = {{0.05, 0.01, -0.02}, {-0.01, 0.04, 0.02}, {0.01, -0.01, 0.03}};
+    const double g = 9.8125, rho = 1.2, F = 1.11, dp_zero_V = 0.1;
+    int *codes = malloc(sizeof(int) * nframes * 8);
+    int dir[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+    double prev_in[8] = {0};
+    long out_of_curve = 0;
+    for (uint64_t k = 0; k < nframes; k++) {
+        double s[7];
+        imd_motion_sensors(&m, (double)k / 10, pos, g, F, rho, s);
+        for (int c = 0; c < 8; c++) {
+            imd_sensor *sen = imd_calib_sensor(&set, channel[c]);
+            double volts;
+            if (sen->kind == IMD_SENSOR_CURVE) { /* the physical input in the curve's unit */
+                double in = s[c] / sen->per_curve_input, out;
+                out_of_curve += imd_curve_output(&sen->curve, &dir[c], prev_in[c], in, &out);
+                prev_in[c] = in;
+                volts = out / sen->curve_per_volt;
+            } else if (sen->kind == IMD_SENSOR_LINEAR) {
+                volts = s[c] / sen->scale + dp_zero_V;
+            } else {
+                volts = 0;
+            }
+            int code = imd_calib_code(&set, L.mux[c], volts);
+            codes[k * 8 + (uint64_t)c] = code < 0 ? 0 : code;
+        }
+    }
+    CHECK_INT(out_of_curve, 0);
+
+    /* the listing, then decode's stream */
+    uint8_t *ram = calloc(0x1400, 1);
+    imd_pack_frames(&L, codes, nframes, ram, NULL);
+    char *listing = NULL, *decoded = NULL;
+    size_t nl = 0, nd = 0;
+    FILE *fp = open_memstream(&listing, &nl);
+    imd_listing_style style = imd_listing_style_f8();
+    imd_listing_write(fp, &L, ram, &style, NULL);
+    fclose(fp);
+    fp = fmemopen(listing, nl, "rb");
+    imd_decode dec;
+    CHECK_INT(imd_decode_read(&dec, &L, 1, fp, "chain", &err), IMD_OK);
+    fclose(fp);
+    fp = open_memstream(&decoded, &nd);
+    imd_out out;
+    imd_out_init(&out, fp, "chain", NULL);
+    imd_decode_write(&dec, &out, "chain");
+    imd_out_flush(&out, NULL);
+    imd_out_free(&out);
+    fclose(fp);
+    imd_decode_free(&dec);
+
+    /* calib, into a file that kin's loader reads */
+    const char *path = imd_test_file("imd_test_chain.csv", "");
+    FILE *cal = fopen(path, "w");
+    fp = fmemopen(decoded, nd, "rb");
+    imd_in in;
+    imd_channel_map map;
+    imd_calib_stats st;
+    CHECK_INT(imd_in_open_file(&in, fp, "chain", &err), IMD_OK);
+    CHECK_INT(imd_channel_map_read(&in, &map, &err), IMD_OK);
+    imd_calib_sensor(&set, "dp")->zero_V = dp_zero_V;
+    imd_out_init(&out, cal, path, NULL);
+    CHECK_INT(imd_calib_stream(&set, &map, &in, &out, &st, &err), IMD_OK);
+    imd_out_flush(&out, NULL);
+    imd_out_free(&out);
+    imd_in_close(&in);
+    fclose(fp);
+    fclose(cal);
+    CHECK_INT(st.flagged_rows, 0);
+
+    /* kin */
+    imd_table t;
+    CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
+    double *times = malloc(t.nrows * sizeof *times), rate, *x[IMD_KIN_NCH];
+    imd_table_times(&t, times, &rate, &err);
+    static const char *const cols[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
+                                                  "ay_m_s2", "az_m_s2", "dp_mmH2O"};
+    for (int k = 0; k < IMD_KIN_NCH; k++) {
+        size_t missing;
+        x[k] = malloc(t.nrows * sizeof **x);
+        imd_table_numbers(&t, (size_t)imd_in_col(&t.in, cols[k]), x[k], &missing, &err);
+        CHECK_INT(missing, 0);
+    }
+    imd_kin_signals sig;
+    CHECK_INT(imd_kin_signals_init(&sig, t.nrows, times, x, &err), IMD_OK);
+    imd_kin_config c;
+    memset(&c, 0, sizeof c);
+    double e0[3], ed[3];
+    imd_motion_euler(&m, 0, e0, ed);
+    c.phi0 = e0[0], c.theta0 = e0[1], c.z0 = m.z0, c.g = g, c.rho = rho, c.F1 = F, c.F2 = 1;
+    memcpy(c.accel_pos, pos, sizeof pos);
+    c.t_sub = -1, c.z_cp = c.z_ref = -3, c.z_nose = 0.4, c.step = 0.1;
+    imd_kin_result res;
+    typedef struct { int n; imd_kin_state s[500]; } rows;
+    static rows r;
+    int keep(const imd_kin_state *s, void *u);
+    CHECK_INT(imd_kin_run(&c, &sig, keep, &r, &res, &err), IMD_OK);
+
+    double worst_e = 0, worst_v = 0, worst_rate = 0;
+    for (int i = 0; i < r.n; i++) {
+        double ea[3], d[3], v[3], w[3];
+        imd_motion_euler(&m, r.s[i].t, ea, d);
+        imd_motion_velocity_body(&m, r.s[i].t, v);
+        imd_motion_rates(&m, r.s[i].t, w);
+        double ge[3] = {r.s[i].phi, r.s[i].theta, r.s[i].psi}, gv[3] = {r.s[i].u, r.s[i].v, r.s[i].w};
+        double gw[3] = {r.s[i].p, r.s[i].q, r.s[i].r};
+        for (int k = 0; k < 3; k++) {
+            worst_e = fmax(worst_e, fabs(ge[k] - ea[k]) * 180 / M_PI);
+            worst_v = fmax(worst_v, fabs(gv[k] - v[k]));
+            worst_rate = fmax(worst_rate, fabs(gw[k] - w[k]) * 180 / M_PI);
+        }
+    }
+    printf("chain motion -> codes -> listing -> decode -> calib -> kin, %d rows to %.1f s:\n"
+           "  worst rate %.3f deg/s, worst Euler angle %.3f deg, worst velocity %.3f m/s\n",
+           r.n, r.s[r.n - 1].t, worst_rate, worst_e, worst_v);
+    /* The bounds, from the quantisation and the hysteresis.
+     * Rates: within the sensitivity over half a code (under 0.2 deg/s, test_calib)
+     * plus, at a reversal, where the direction shows a sample late, the loop's width:
+     * the largest difference between the two branches' inputs at one output. */
+    double loop = 0;
+    for (int gyro = 0; gyro < 3; gyro++) {
+        const imd_curve *cu = &imd_calib_sensor(&set, channel[gyro])->curve;
+        const imd_branch *up = &cu->branch[IMD_RISING], *down = &cu->branch[IMD_FALLING];
+        double lo = fmax(up->out_lo, down->out_lo), hi = fmin(up->out_hi, down->out_hi);
+        for (int k = 0; k <= 1000; k++) {
+            double o = lo + (hi - lo) * k / 1000, a, b;
+            imd_branch_input(up, o, &a);
+            imd_branch_input(down, o, &b);
+            loop = fmax(loop, fabs(a - b));
+        }
+    }
+    double rate_bound = loop + 0.2;
+    /* Angles: each reversal can cost at most the loop's width for one sample,
+     * all in one direction at worst: reversals x width x 0.1 s. */
+    double reversals = 2 * 0.21 * 40.5 + 1; /* the faster swing, 0.21 Hz, over the record */
+    double angle_bound = reversals * loop * 0.1;
+    /* Velocity: gravity resolved through the worst angle error for the whole record,
+     * plus the z accelerometer's half code (0.0145 m/s^2) for as long. */
+    double T = r.s[r.n - 1].t;
+    double velocity_bound = g * sin(worst_e * M_PI / 180) * T + 0.0145 * T;
+    printf("  bounds: rate %.3f deg/s (loop width %.3f), angle %.3f deg, velocity %.3f m/s\n",
+           rate_bound, loop, angle_bound, velocity_bound);
+    CHECK(worst_rate <= rate_bound);
+    CHECK(worst_e <= angle_bound);
+    CHECK(worst_v <= velocity_bound);
+    imd_kin_signals_free(&sig);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(x[k]);
+    free(times);
+    imd_table_free(&t);
+    free(codes);
+    free(ram);
+    free(listing);
+    free(decoded);
+    imd_calib_free(&set);
+    return TEST_REPORT();
+}
+
+int keep(const imd_kin_state *s, void *u)
+{
+    struct { int n; imd_kin_state s[500]; } *r = u;
+    if (r->n < 500)
+        r->s[r->n++] = *s;
+    return 0;
+}
