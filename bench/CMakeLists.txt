@@ -1,7 +1,7 @@
 # Benchmarks: programs that measure and print one table (docs/performance.md):
 #   cmake --build build --target bench
 # Each program also runs alone and prints the table's header first.
-foreach(b decode calib fftspec pipeline)
+foreach(b decode calib fftspec kin pipeline)
   add_executable(bench_${b} bench_${b}.c)
   target_link_libraries(bench_${b} PRIVATE imudrop)
 endforeach()
@@ -11,7 +11,8 @@ add_custom_target(bench
   COMMAND bench_decode $<TARGET_FILE:decode> ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_calib> $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_kin> $<TARGET_FILE:kin> ${PROJECT_SOURCE_DIR}/drops/demo/demo.ini ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
-  DEPENDS bench_decode bench_calib bench_fftspec bench_pipeline decode calib fftspec
+  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline decode calib fftspec kin
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")

@@ -1,6 +1,7 @@
 /* Benchmark of the whole reduction (docs/performance.md): decode | calib |
- * fftspec (the Pitot low-pass), stage by stage through files, on the bundled
- * drop listing and on a long record (a 16 MiB memory, 1.4 million frames).
+ * fftspec (the Pitot low-pass) | kin, stage by stage through files, on the
+ * bundled drop listing, and but for kin on a long record (a 16 MiB memory,
+ * 1.4 million frames).
  * Usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR] */
 #include <math.h>
 #include <stdio.h>
@@ -60,7 +61,8 @@ static int make_long(void *arg)
 }
 
 static int pipeline(const char *tools, const char *listing, const char *layout,
-                    const char *calib_dir, const char *dir, const char *what, double frames)
+                    const char *calib_dir, const char *dir, const char *what, double frames,
+                    const char *drop)
 {
     char decode[1024], calib[1024], fftspec[1024], codes[1024], si[1024], filtered[1024];
     snprintf(decode, sizeof decode, "%s/decode", tools);
@@ -75,6 +77,12 @@ static int pipeline(const char *tools, const char *listing, const char *layout,
     bench_run rd = bench_exec(d, NULL, codes);
     bench_run rc = bench_exec(c, NULL, si);
     bench_run rf = bench_exec(f, NULL, filtered);
+    char kin[1024];
+    snprintf(kin, sizeof kin, "%s/kin", tools);
+    char *k[] = {kin, "-q", "--drop", (char *)drop, filtered, NULL};
+    bench_run rk = {0, 0, 0};
+    if (drop)
+        rk = bench_exec(k, NULL, NULL);
     char label[96];
     snprintf(label, sizeof label, "%s: decode", what);
     bench_row("pipeline", label, frames, "frames", rd.wall_s, rd.rss_mb);
@@ -82,13 +90,17 @@ static int pipeline(const char *tools, const char *listing, const char *layout,
     bench_row("pipeline", label, frames, "frames", rc.wall_s, rc.rss_mb);
     snprintf(label, sizeof label, "%s: fftspec --lowpass dp_mmH2O=2.5", what);
     bench_row("pipeline", label, frames, "frames", rf.wall_s, rf.rss_mb);
-    snprintf(label, sizeof label, "%s: the three stages", what);
-    bench_row("pipeline", label, frames, "frames", rd.wall_s + rc.wall_s + rf.wall_s, 0);
+    if (drop) {
+        snprintf(label, sizeof label, "%s: kin", what);
+        bench_row("pipeline", label, frames, "frames", rk.wall_s, rk.rss_mb);
+    }
+    snprintf(label, sizeof label, "%s: all stages", what);
+    bench_row("pipeline", label, frames, "frames", rd.wall_s + rc.wall_s + rf.wall_s + rk.wall_s, 0);
     remove(codes);
     remove(si);
     remove(filtered);
     /* decode exits 1 where readings are missing; the demo has none */
-    return rd.status != 0 || rc.status > 1 || rf.status != 0;
+    return rd.status != 0 || rc.status > 1 || rf.status != 0 || rk.status > 1;
 }
 
 int main(int argc, char **argv)
@@ -102,7 +114,13 @@ int main(int argc, char **argv)
         bench_header();
     char f8[1024], big_layout[1024], big[1024];
     snprintf(f8, sizeof f8, "%s/f8-layout.ini", argv[3]);
-    int bad = pipeline(argv[1], argv[2], f8, argv[3], dir, "one drop (demo, 408 frames)", 408);
+    char drop[1024];
+    snprintf(drop, sizeof drop, "%s", argv[2]);
+    char *dot = strrchr(drop, '.');
+    if (dot)
+        snprintf(dot, sizeof drop - (size_t)(dot - drop), ".ini"); /* the demo's configuration */
+    int bad = pipeline(argv[1], argv[2], f8, argv[3], dir, "one drop (demo, 408 frames)", 408,
+                       drop);
     snprintf(big_layout, sizeof big_layout, "%s/bench-long.ini", dir);
     snprintf(big, sizeof big, "%s/bench-long.lst", dir);
     uint64_t frames = 0;
@@ -119,8 +137,9 @@ int main(int argc, char **argv)
     imd_err err = {0};
     if (imd_layout_read(&L, big_layout, &err) == IMD_OK)
         frames = imd_frame_geometry_of(&L).frames;
+    /* kin at ~16 k samples/s would take 90 s here: bench_kin times it on an hour */
     bad |= pipeline(argv[1], big, big_layout, argv[3], dir, "long record (16 MiB memory)",
-                    (double)frames);
+                    (double)frames, NULL);
     remove(big);
     remove(big_layout);
     return bad;
