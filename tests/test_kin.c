@@ -70,6 +70,13 @@ static errors run_case(const char *name, const imd_motion *m, const double pos[3
     out->n = 0;
     CHECK_INT(imd_kin_run(&c, &sig, keep, out, &res, &err), IMD_OK);
     CHECK(out->n > 0);
+    if (out->n == 0) {
+        imd_kin_signals_free(&sig);
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            free(x[k]);
+        free(t);
+        return (errors){INFINITY, INFINITY, INFINITY};
+    }
     /* the truth of P's position: O's inertial velocity integrated finely (Simpson) */
     double XO[3] = {0, 0, 0}, tt = 0, dt = 1e-3;
     for (int i = 0; i < out->n; i++) {

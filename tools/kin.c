@@ -151,7 +151,7 @@ int main(int argc, char **argv)
             goto fail;
         }
         size_t missing;
-        cols[k] = malloc(table.nrows * sizeof *cols[k]);
+        cols[k] = malloc((table.nrows ? table.nrows : 1) * sizeof *cols[k]);
         if (!cols[k] || imd_table_numbers(&table, (size_t)c, cols[k], &missing, &err))
             goto fail;
         for (size_t r = 0; missing && r < table.nrows; r++)
