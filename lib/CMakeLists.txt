@@ -15,6 +15,7 @@ add_library(imudrop STATIC
   imd_fftspec.c
   imd_kin.c
   imd_motion.c
+  imd_synth.c
   imd_calib.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})

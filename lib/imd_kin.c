@@ -386,7 +386,8 @@ static int rhs(double t, const double y[], double dy[], void *params)
     dy[5] = in.a[2] + D[2][2] * (p * p + q * q) - D[2][0] * (r * p - in.qd) -
             D[2][1] * (q * r + in.pd) + c->g * cph * cth - (p * v - q * u);
     if (sub)
-        dy[5] = in.wN_dot; /* w_O follows w_N while it replaces it (C2.4) */
+        dy[5] = 0; /* w_O is w_N here (C2.4): the state takes w_N at each output step; its
+                    * slope is not integrated, being infinite where dp rises from 0 */
     /* C2.9 then C2.10: V_P = V_O + w x r_PO, to inertial axes, integrated */
     double L[3][3];
     imd_kin_lio(phi, theta, y[2], L);
@@ -461,7 +462,19 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
         if (target > t_end + 1e-9)
             break;
         if (target > t) {
-            int rc = gsl_odeiv2_driver_apply(d, &t, target, y);
+            int rc = GSL_SUCCESS;
+            if (c->t_sub > t && c->t_sub <= target) {
+                /* the substitution ends inside this step: stop there, so that the
+                 * integration goes on from w_N at t_sub itself */
+                rc = gsl_odeiv2_driver_apply(d, &t, c->t_sub, y);
+                read_inputs(&x, t, &in);
+                if (rc == GSL_SUCCESS && in.have_wN) {
+                    y[5] = in.wN;
+                    gsl_odeiv2_driver_reset(d);
+                }
+            }
+            if (rc == GSL_SUCCESS && t < target)
+                rc = gsl_odeiv2_driver_apply(d, &t, target, y);
             if (rc == GSL_SUCCESS && substituting(c, t)) {
                 /* w_O is w_N here: the state takes it at every output step, so
                  * that the integration goes on from it after t_sub */

@@ -1,6 +1,9 @@
 #include "imd_listing.h"
 
+#include <stdlib.h>
 #include <string.h>
+
+#include "imd_opt.h"
 
 #include "imd_frames.h"
 
@@ -181,3 +184,34 @@ imd_status imd_listing_write(FILE *out, const imd_layout *L, const uint8_t *ram,
         return imd_err_set(err, IMD_EIO, NULL, 0, "write failed");
     return IMD_OK;
 }
+
+imd_status imd_damage_parse(const char *list, imd_damage *damage, int max, int *n,
+                               imd_err *err)
+{
+    char copy[1024];
+    snprintf(copy, sizeof copy, "%s", list);
+    *n = 0;
+    for (char *item = strtok(copy, ","); item; item = strtok(NULL, ",")) {
+        char *end, *kind;
+        long dump = strtol(item, &end, 10);
+        unsigned long long addr = 0;
+        int ok = *n < max && end != item && *end == ':' && dump >= 1 && dump <= 1000;
+        if (ok) {
+            const char *a = end + 1;
+            addr = strtoull(a, &end, 0);
+            ok = end != a && *end == ':' && addr <= 0xFFFFFFFFULL;
+        }
+        kind = ok ? end + 1 : NULL;
+        if (!ok || !*kind)
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                               "option '--damage': '%s' is not DUMP:ADDR:KIND", item);
+        int k = imd_word_index(imd_damage_words, kind, strlen(kind));
+        if (k < 0)
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                               "option '--damage': '%s' is not one of: %s", kind,
+                               imd_damage_words);
+        damage[(*n)++] = (imd_damage){(int)dump, (uint64_t)addr, (imd_damage_kind)k};
+    }
+    return IMD_OK;
+}
+

@@ -58,6 +58,9 @@ imd_listing_style imd_listing_style_f8(void);
 imd_status imd_listing_write(FILE *out, const imd_layout *layout, const uint8_t *ram,
                              const imd_listing_style *style, imd_err *err);
 
+/* "DUMP:ADDR:KIND,..." (as encode's --damage) into damage[0..max); *n set. */
+imd_status imd_damage_parse(const char *list, imd_damage *damage, int max, int *n, imd_err *err);
+
 /* Words of the --eol, --parity and --damage choices, for tools' option tables. */
 extern const char imd_eol_words[];
 extern const char imd_parity_words[];

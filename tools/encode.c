@@ -90,36 +90,6 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
     return IMD_OK;
 }
 
-static imd_status parse_damage(const char *list, imd_damage *damage, int max, int *n,
-                               imd_err *err)
-{
-    char copy[1024];
-    snprintf(copy, sizeof copy, "%s", list);
-    *n = 0;
-    for (char *item = strtok(copy, ","); item; item = strtok(NULL, ",")) {
-        char *end, *kind;
-        long dump = strtol(item, &end, 10);
-        unsigned long long addr = 0;
-        int ok = *n < max && end != item && *end == ':' && dump >= 1 && dump <= 1000;
-        if (ok) {
-            const char *a = end + 1;
-            addr = strtoull(a, &end, 0);
-            ok = end != a && *end == ':' && addr <= 0xFFFFFFFFULL;
-        }
-        kind = ok ? end + 1 : NULL;
-        if (!ok || !*kind)
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                               "option '--damage': '%s' is not DUMP:ADDR:KIND", item);
-        int k = imd_word_index(imd_damage_words, kind, strlen(kind));
-        if (k < 0)
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                               "option '--damage': '%s' is not one of: %s", kind,
-                               imd_damage_words);
-        damage[(*n)++] = (imd_damage){(int)dump, (uint64_t)addr, (imd_damage_kind)k};
-    }
-    return IMD_OK;
-}
-
 int main(int argc, char **argv)
 {
     imd_args args;
@@ -149,7 +119,7 @@ int main(int argc, char **argv)
         imd_arg_choice(&doc, &args, "parity", imd_parity_words, &parity, &err))
         goto fail;
     if (imd_arg_given(&doc, &args, "damage") &&
-        parse_damage(imd_arg_str(&doc, &args, "damage"), damage, 64, &style.ndamage, &err))
+        imd_damage_parse(imd_arg_str(&doc, &args, "damage"), damage, 64, &style.ndamage, &err))
         goto fail;
     style.copies = (int)copies;
     style.leader = (int)leader;

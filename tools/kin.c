@@ -39,9 +39,9 @@ static const imd_tool_doc doc = {
         "--ic the state at the initial-conditions time goes to a file for the simulator. The "
         "integration stops, and says so, where theta comes within 0.5 deg of +-90 deg, where the "
         "Euler angles of Eqn 2.21 are singular.",
-    .exit_status = "0 done\n"
-                   "1 done, but theta reached +-90 deg, or the airspeed was wanted where dp was "
-                   "not positive: the output stops there, or is flagged\n" IMD_EXIT_STATUS_COMMON,
+    .exit_status = "0 done (rows where the airspeed was wanted and dp was not positive keep the "
+                   "integrated w_O, flagged kin:N)\n"
+                   "1 theta reached +-90 deg: the output stops there\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo.ini",
     .see_also = "calib(1), fftspec(1), docs/kin.md",
     .opts = options,
@@ -214,7 +214,8 @@ int main(int argc, char **argv)
                             "(flagged kin:N; low-pass dp first: fftspec)\n",
                     res.no_airspeed);
     }
-    status = res.stopped_theta || res.no_airspeed ? IMD_EXIT_PARTIAL : IMD_EXIT_OK;
+    /* rows without the airspeed keep the integrated w_O, flagged: the output is whole */
+    status = res.stopped_theta ? IMD_EXIT_PARTIAL : IMD_EXIT_OK;
     goto done;
 fail:
     status = imd_tool_fail(&doc, &err);

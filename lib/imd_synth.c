@@ -1,0 +1,225 @@
+#include "imd_synth.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "imd_frames.h"
+#include "imd_ini.h"
+
+typedef struct ctx {
+    imd_synth_config *c;
+    const char *path;
+    long line;
+    imd_err *err;
+    int failed;
+} ctx;
+
+static int handle(void *user, const char *section, const char *name, const char *value)
+{
+    ctx *x = user;
+    imd_synth_config *c = x->c;
+    if (x->failed)
+        return 0;
+    if (strcmp(section, "synth") == 0 && strcmp(name, "title") == 0) {
+        snprintf(c->title, sizeof c->title, "%s", value);
+        return 1;
+    }
+    const double deg = M_PI / 180;
+    imd_motion *m = &c->motion;
+    static const char *const ch[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
+                                                "ay_m_s2", "az_m_s2", "dp_mmH2O"};
+    struct { const char *s, *n; double *p; double scale; } keys[] = {
+        {"motion", "phi_mean_deg", &m->phi_mean, deg}, {"motion", "phi_amp_deg", &m->phi_amp, deg},
+        {"motion", "phi_hz", &m->phi_hz, 1}, {"motion", "phi_phase_deg", &m->phi_phase, deg},
+        {"motion", "theta_mean_deg", &m->theta_mean, deg},
+        {"motion", "theta_amp_deg", &m->theta_amp, deg}, {"motion", "theta_hz", &m->theta_hz, 1},
+        {"motion", "theta_phase_deg", &m->theta_phase, deg},
+        {"motion", "psi_rate_deg_s", &m->psi_rate, deg},
+        {"motion", "suspension_above_O_m", &m->z0, 1}, {"motion", "drift_X_m_s", &m->drift_X, 1},
+        {"motion", "drift_Y_m_s", &m->drift_Y, 1}, {"motion", "descent_m_s", &m->descent, 1},
+        {"motion", "descent_tau_s", &m->descent_tau, 1},
+        {"sensors", "dp_zero_V", &c->dp_zero_V, 1}};
+    /* which key: a number to store, or the seed or the fault count */
+    double *target = NULL, scale = 1;
+    int kind = 0; /* 1 seed, 2 faults, 3 a noise (not negative) */
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        if (strcmp(section, keys[i].s) == 0 && strcmp(name, keys[i].n) == 0)
+            target = keys[i].p, scale = keys[i].scale;
+    for (int k = 0; !target && k < IMD_KIN_NCH; k++) {
+        char b[40], n[40];
+        snprintf(b, sizeof b, "bias_%s", ch[k]);
+        snprintf(n, sizeof n, "noise_%s", ch[k]);
+        if (strcmp(section, "sensors") == 0 && strcmp(name, b) == 0)
+            target = &c->bias[k];
+        else if (strcmp(section, "sensors") == 0 && strcmp(name, n) == 0)
+            target = &c->noise[k], kind = 3;
+    }
+    if (!target && strcmp(section, "synth") == 0 && strcmp(name, "seed") == 0)
+        kind = 1;
+    if (!target && strcmp(section, "faults") == 0 && strcmp(name, "count") == 0)
+        kind = 2;
+    if (!target && !kind) {
+        imd_err_set(x->err, IMD_EINPUT, x->path, x->line, "[%s] %s: unknown key", section, name);
+        x->failed = 1;
+        return 0;
+    }
+    char *end;
+    errno = 0;
+    double v = strtod(value, &end);
+    if (end == value || *end || errno || !isfinite(v) || (kind && v < 0) ||
+        (kind == 2 && v > 1e6)) {
+        imd_err_set(x->err, IMD_EINPUT, x->path, x->line,
+                    "[%s] %s: '%s' is not a number in range", section, name, value);
+        x->failed = 1;
+        return 0;
+    }
+    if (target)
+        *target = v * scale;
+    else if (kind == 1)
+        c->seed = (unsigned long)v;
+    else
+        c->faults = (int)v;
+    return 1;
+}
+
+imd_status imd_synth_config_read(imd_synth_config *c, const char *path, imd_err *err)
+{
+    memset(c, 0, sizeof *c);
+    c->motion.descent_tau = 1;
+    ctx x = {c, path, 0, err, 0};
+    int rc = imd_ini_parse(path, handle, &x, &x.line);
+    if (rc < 0)
+        return imd_err_set(err, IMD_EIO, path, 0, "cannot open: %s", strerror(errno));
+    if (x.failed)
+        return err->status;
+    if (rc > 0)
+        return imd_err_set(err, IMD_EINPUT, path, rc, "not a key = value line");
+    if (!(c->motion.descent_tau > 0))
+        return imd_err_set(err, IMD_EINPUT, path, 0, "[motion] descent_tau_s must be positive");
+    return IMD_OK;
+}
+
+void imd_synth_free(imd_synth_truth *t)
+{
+    free(t->t);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(t->input[k]);
+    free(t->codes);
+    free(t->faulty);
+    memset(t, 0, sizeof *t);
+}
+
+imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
+                          const imd_layout *L, const imd_calib_set *set, imd_synth_truth *truth,
+                          imd_err *err)
+{
+    memset(truth, 0, sizeof *truth);
+    double e0[3], d0[3];
+    imd_motion_euler(&c->motion, 0, e0, d0);
+    if (fabs(e0[0] - drop->phi0) > 1e-9 || fabs(e0[1] - drop->theta0) > 1e-9 ||
+        fabs(drop->psi0) > 1e-12 || fabs(c->motion.z0 - drop->z0) > 1e-12)
+        return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                           "the drop configuration's initial state (phi %.6g, theta %.6g deg, "
+                           "z0 %.6g m) is not the motion's at t = 0 (%.6g, %.6g deg, %.6g m)",
+                           drop->phi0 * 180 / M_PI, drop->theta0 * 180 / M_PI, drop->z0,
+                           e0[0] * 180 / M_PI, e0[1] * 180 / M_PI, c->motion.z0);
+    int nch = L->nchannels;
+    uint64_t n = imd_frame_geometry_of(L).frames;
+    truth->frames = n;
+    truth->t = malloc(n * sizeof *truth->t);
+    truth->codes = malloc(n * (uint64_t)nch * sizeof *truth->codes);
+    truth->faulty = malloc(n * (uint64_t)nch * sizeof *truth->faulty);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        truth->input[k] = malloc(n * sizeof **truth->input);
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    int bad = !truth->t || !truth->codes || !truth->faulty || !rng;
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        bad |= !truth->input[k];
+    if (bad) {
+        if (rng)
+            gsl_rng_free(rng);
+        imd_synth_free(truth);
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
+    gsl_rng_set(rng, c->seed);
+    /* which layout channel carries which input, and its sensor */
+    static const char *const names[IMD_KIN_NCH] = {"p", "q", "r", "ax", "ay", "az", "dp"};
+    int input_of[IMD_MAX_CHANNELS];
+    const imd_sensor *sensor[IMD_MAX_CHANNELS];
+    int dir[IMD_MAX_CHANNELS];
+    double prev[IMD_MAX_CHANNELS];
+    for (int ch = 0; ch < nch; ch++) {
+        input_of[ch] = -1;
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            if (strcmp(L->channel[ch], names[k]) == 0)
+                input_of[ch] = k;
+        sensor[ch] = imd_calib_sensor((imd_calib_set *)set, L->channel[ch]);
+        dir[ch] = -1;
+        prev[ch] = 0;
+    }
+    double F = drop->F1; /* F2 ramps: applied per sample below */
+    for (uint64_t i = 0; i < n; i++) {
+        double t = (double)i / L->rate_hz, s[7], F2 = 1; /* F2's unity-ramp-constant gain */
+        if (t >= drop->F2_t1)
+            F2 = drop->F2;
+        else if (t > drop->F2_t0)
+            F2 = 1 + (drop->F2 - 1) * (t - drop->F2_t0) / (drop->F2_t1 - drop->F2_t0);
+        truth->t[i] = t;
+        imd_motion_sensors(&c->motion, t, drop->accel_pos, drop->g, F * F2, drop->rho, s);
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            truth->input[k][i] = s[k];
+        for (int ch = 0; ch < nch; ch++) {
+            int k = input_of[ch];
+            const imd_sensor *sen = sensor[ch];
+            double value = k >= 0 ? s[k] + c->bias[k] + gsl_ran_gaussian(rng, c->noise[k]) : 0;
+            if (k == IMD_KIN_DP && value < 0)
+                value = 0;
+            double volts = 0;
+            if (sen && sen->kind == IMD_SENSOR_CURVE) {
+                double in = value / sen->per_curve_input, out;
+                if (imd_curve_output(&sen->curve, &dir[ch], prev[ch], in, &out) != 0) {
+                    /* beyond the calibrated range: the output runs on past the curve's end */
+                    int above = in > sen->curve.branch[IMD_RISING].in_hi;
+                    out = (above == (sen->curve.slope > 0)) ? INFINITY : -INFINITY;
+                }
+                prev[ch] = in;
+                volts = out / sen->curve_per_volt;
+            } else if (sen && sen->kind == IMD_SENSOR_LINEAR) {
+                volts = value / sen->scale + c->dp_zero_V;
+            }
+            /* beyond the converter's range (or the curve's): it saturates */
+            int code = isinf(volts) ? -1 : imd_calib_code(set, L->mux[ch], volts);
+            if (code < 0)
+                code = volts > 0 ? 4095 : 0;
+            truth->saturated += code == 0 || code == 4095;
+            truth->codes[i * (uint64_t)nch + (uint64_t)ch] = code;
+        }
+    }
+    memcpy(truth->faulty, truth->codes, n * (uint64_t)nch * sizeof *truth->codes);
+    /* the bit-8 fault: readings of fault channels built from a byte in the region */
+    /* the fault channels in turn, each at a random frame */
+    int fault_ch[IMD_MAX_CHANNELS], nfault = 0;
+    for (int ch = 0; ch < nch; ch++)
+        if (L->fault_channel[ch])
+            fault_ch[nfault++] = ch;
+    for (int f = 0, tries = 0; nfault && f < c->faults && tries < 100000; tries++) {
+        int ch = fault_ch[f % nfault];
+        uint64_t r = gsl_rng_uniform_int(rng, (unsigned long)n) * (uint64_t)nch + (uint64_t)ch;
+        uint64_t b0 = L->data.first + r / 2 * 3 + r % 2; /* no reserved regions assumed here */
+        int in_region = (b0 >= L->fault_region.first && b0 <= L->fault_region.last) ||
+                        (b0 + 1 >= L->fault_region.first && b0 + 1 <= L->fault_region.last);
+        if (!L->fault_channel[ch] || !in_region || L->nreserved || truth->faulty[r] != truth->codes[r] ||
+            truth->codes[r] + L->fault_added > 4095)
+            continue;
+        truth->faulty[r] += L->fault_added;
+        f++;
+        truth->nfaults++;
+    }
+    gsl_rng_free(rng);
+    return IMD_OK;
+}

@@ -1,0 +1,49 @@
+#!/bin/sh
+# End-to-end cases on synthetic drops with known truth (synth): run by run.sh.
+#   e2e_checks.sh CASE
+set -u
+syn="synth -c drops/demo/synth.ini -d drops/demo/demo.ini"
+w=$IMD_WORK
+rows() { grep -v '^#' | tail -n +2; }
+# the truth's codes, column by column: true (before the fault) or listed (after)
+truth_codes() { # FILE true|listed
+  rows < "$1" | awk -F, -v which="$2" 'BEGIN { OFS = "," }
+    { o = ""; for (c = 0; c < 8; c++) o = o (c ? "," : "") $(18 + 2 * c + (which == "listed")); print $1 "," o }'
+}
+decoded_codes() { rows | cut -d, -f1-9; }
+case $1 in
+reproducible) # the same files and seed: the same bytes
+  $syn -t "$w/t" > "$w/a" 2>/dev/null && mv "$w/t" "$w/t1"
+  $syn -t "$w/t" > "$w/b" 2>/dev/null
+  cmp -s "$w/a" "$w/b" && cmp -s "$w/t" "$w/t1" && echo same ;;
+faults_fixed) # decode's filter gives back the codes before the fault, every one
+  $syn -t "$w/truth" > "$w/lst" 2>/dev/null
+  decode -q "$w/lst" | decoded_codes > "$w/got"
+  truth_codes "$w/truth" true > "$w/want"
+  decode -q --no-fault-filter "$w/lst" | decoded_codes > "$w/raw"
+  truth_codes "$w/truth" listed > "$w/listed"
+  cmp -s "$w/got" "$w/want" && cmp -s "$w/raw" "$w/listed" && ! cmp -s "$w/raw" "$w/want" && echo fixed ;;
+double_damage) # one line damaged in both dumps: its readings missing, every other one true
+  $syn -t "$w/truth" --damage 1:0x0500:nonhex,2:0x0500:cut > "$w/lst" 2>/dev/null
+  decode -q "$w/lst" > "$w/dec"; status=$?
+  decoded_codes < "$w/dec" > "$w/got"
+  truth_codes "$w/truth" true > "$w/want"
+  paste -d, "$w/got" "$w/want" | awk -F, -v status=$status '
+    { for (c = 2; c <= 9; c++) { if ($c == "") missing++; else if ($c != $(c + 9)) wrong++ } }
+    END { if (status == 1 && missing == 11 && !wrong) print "ok: " missing " missing, none wrong" }' ;;
+kinematics) # the whole reduction against the truth of the demo drop
+  $syn -t "$w/truth" > "$w/lst" 2>/dev/null
+  decode -q "$w/lst" | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5 |
+    kin -q --drop drops/demo/demo.ini | rows > "$w/kin"
+  rows < "$w/truth" > "$w/true"
+  # kin's rows are every 0.1 s from 0 to 40.5 s: the truth's first 406 rows
+  head -n "$(wc -l < "$w/kin")" "$w/true" | paste -d, "$w/kin" - | awk -F, '
+    function abs(x) { return x < 0 ? -x : x }
+    { n = 30  # the truth starts at field 31
+      for (k = 2; k <= 4; k++) if (abs($k - $(n + k)) > ea) ea = abs($k - $(n + k))
+      if ($1 >= 1.5) for (k = 8; k <= 9; k++) if (abs($k - $(n + k)) > ev) ev = abs($k - $(n + k))
+      for (k = 11; k <= 13; k++) if (abs($k - $(n + k)) > ex) ex = abs($k - $(n + k)) }
+    END { printf "angles %.3f deg, u v %.3f m/s, position %.3f m\n", ea, ev, ex
+          if (ea < 1.5 && ev < 0.5 && ex < 5) print "within bounds" }' ;;
+*) echo "e2e_checks.sh: no case $1"; exit 2 ;;
+esac

@@ -1,0 +1,192 @@
+/* synth: a synthetic drop with known truth: tape listing and truth (docs/synth.md). */
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "imd_listing.h"
+#include "imd_stream.h"
+#include "imd_synth.h"
+#include "imd_tool.h"
+
+static const imd_opt options[] = {
+    {"config", 'c', "FILE", NULL, "the synthetic drop: motion, biases, noise, seed, faults (required)"},
+    {"drop", 'd', "FILE", NULL, "the drop's reduction configuration, as kin reads it (required)"},
+    {"truth", 't', "FILE", NULL, "write the truth: kinematics, sensor inputs, codes before and after the fault"},
+    {"layout", 'l', "FILE", IMD_CALIB_DIR "/f8-layout.ini", "recorder layout"},
+    {"set", 's', "FILE", IMD_CALIB_DIR "/post-trial.ini", "calibration set whose curves the inputs go back through"},
+    {"copies", 0, "N", "2", "dumps in the listing"},
+    {"eol", 0, "END", "crlfnul", "line end: crlfnul, crlf, lf, cr or lfcr"},
+    {"parity", 0, "KIND", "none", "parity bit: none, even, odd or mark"},
+    {"damage", 0, "LIST", NULL, "damage lines: DUMP:ADDR:KIND,... (as encode)"},
+};
+
+static const imd_tool_doc doc = {
+    .name = "synth",
+    .version = IMD_VERSION,
+    .purpose = "synth - make a synthetic drop with known truth: a tape listing and its truth",
+    .synopsis = "--config FILE --drop FILE [OPTION]...",
+    .description =
+        "From a prescribed motion of the store (swinging, spinning, descending: analytic Euler "
+        "angles and inertial velocity, consistent with the pendulum initial condition that kin "
+        "assumes), computes each sensor's true input: the body rates, the specific force at "
+        "each accelerometer's position with its lever arm and gravity, the Pitot pressure from "
+        "the axial airspeed with F1, F2 and the air density. Adds biases and seeded Gaussian "
+        "noise, goes backwards through the calibration curves with hysteresis and through the "
+        "acquisition table to 12-bit codes, optionally injects the bit-8 fault, packs the codes "
+        "into the recorder's memory and writes the tape listing to standard output.\n\n"
+        "With --truth the truth goes beside it: the kinematics (Euler angles, rates, the body "
+        "velocity of O and the trajectory of the drop configuration's reference point), the "
+        "true sensor inputs, and every code before and after the fault. The same files and seed "
+        "give the same bytes.",
+    .exit_status = "0 the listing was written\n" IMD_EXIT_STATUS_COMMON,
+    .examples = "$ synth -c drops/demo/synth.ini -d drops/demo/demo.ini -t demo.truth.csv > demo.lst",
+    .see_also = "encode(1), decode(1), kin(1), docs/synth.md",
+    .opts = options,
+    .nopts = sizeof options / sizeof options[0],
+};
+
+static imd_status write_truth(const char *path, const imd_synth_config *c,
+                              const imd_kin_config *drop, const imd_layout *L,
+                              const imd_synth_truth *tr, const char *history, imd_err *err)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return imd_err_set(err, IMD_EIO, path, 0, "cannot write");
+    imd_out out;
+    imd_status s = imd_out_init(&out, fp, path, err);
+    if (s) {
+        fclose(fp);
+        return s;
+    }
+    char summary[128];
+    snprintf(summary, sizeof summary, "truth of a synthetic drop: frames=%llu faults=%d",
+             (unsigned long long)tr->frames, tr->nfaults);
+    imd_out_history(&out, doc.name, doc.version, history, summary);
+    imd_out_meta(&out, "title", "%s", c->title[0] ? c->title : "SYNTHETIC");
+    imd_out_meta(&out, "rate_hz", "%.17g", L->rate_hz);
+    imd_out_meta(&out, "synth.seed", "%lu", c->seed);
+    const char *names[64];
+    char buf[40][40];
+    int nn = 0, nb = 0;
+    static const char *const fixed[] = {"t_s", "phi_deg", "theta_deg", "psi_deg", "p_rad_s",
+                                        "q_rad_s", "r_rad_s", "u_O_m_s", "v_O_m_s", "w_O_m_s",
+                                        "X_P_m", "Y_P_m", "Z_P_m", "ax_m_s2", "ay_m_s2",
+                                        "az_m_s2", "dp_mmH2O"};
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+        names[nn++] = fixed[i];
+    for (int ch = 0; ch < L->nchannels && nb + 2 <= 40; ch++) {
+        snprintf(buf[nb], sizeof buf[0], "%s_code_true", L->channel[ch]);
+        names[nn++] = buf[nb++];
+        snprintf(buf[nb], sizeof buf[0], "%s_code_listed", L->channel[ch]);
+        names[nn++] = buf[nb++];
+    }
+    imd_out_header(&out, names, (size_t)nn);
+    double XO[3] = {0, 0, 0};
+    const double d = 180 / M_PI;
+    for (uint64_t i = 0; i < tr->frames; i++) {
+        double t = tr->t[i], e[3], ed[3], w[3], v[3], L3[3][3];
+        if (i) { /* O's trajectory: Simpson over the sample step, 10 substeps */
+            double t0 = tr->t[i - 1], h = (t - t0) / 10;
+            for (int k = 0; k < 10; k++) {
+                double a[3], b[3], cc[3], tk = t0 + k * h;
+                imd_motion_velocity(&c->motion, tk, a);
+                imd_motion_velocity(&c->motion, tk + h / 2, b);
+                imd_motion_velocity(&c->motion, tk + h, cc);
+                for (int j = 0; j < 3; j++)
+                    XO[j] += h / 6 * (a[j] + 4 * b[j] + cc[j]);
+            }
+        }
+        imd_motion_euler(&c->motion, t, e, ed);
+        imd_motion_rates(&c->motion, t, w);
+        imd_motion_velocity_body(&c->motion, t, v);
+        imd_kin_lio(e[0], e[1], e[2], L3);
+        double row[] = {t, e[0] * d, e[1] * d, e[2] * d, w[0], w[1], w[2], v[0], v[1], v[2],
+                        XO[0] + L3[0][2] * drop->z_ref, XO[1] + L3[1][2] * drop->z_ref,
+                        XO[2] + L3[2][2] * drop->z_ref, tr->input[3][i], tr->input[4][i],
+                        tr->input[5][i], tr->input[6][i]};
+        for (size_t k = 0; k < sizeof row / sizeof row[0]; k++)
+            imd_out_double(&out, row[k]);
+        for (int ch = 0; ch < L->nchannels; ch++) {
+            imd_out_int(&out, tr->codes[i * (uint64_t)L->nchannels + (uint64_t)ch]);
+            imd_out_int(&out, tr->faulty[i * (uint64_t)L->nchannels + (uint64_t)ch]);
+        }
+        imd_out_end_row(&out);
+    }
+    s = imd_out_flush(&out, err);
+    imd_out_free(&out);
+    if (fclose(fp) != 0 && !s)
+        s = imd_err_set(err, IMD_EIO, path, 0, "write failed");
+    return s;
+}
+
+int main(int argc, char **argv)
+{
+    imd_args args;
+    int status = imd_tool_start(&doc, argc, argv, &args);
+    if (status >= 0)
+        return status;
+    gsl_set_error_handler_off();
+
+    imd_err err = {0};
+    imd_synth_config cfg;
+    imd_kin_config drop;
+    imd_layout layout;
+    imd_calib_set set = {0};
+    imd_synth_truth truth = {0};
+    uint8_t *ram = NULL;
+    imd_damage damage[64];
+    imd_listing_style style = imd_listing_style_f8();
+    long copies = 2;
+    int eol = 0, parity = 0;
+
+    if (args.noperands) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "no operands: the listing goes to standard output");
+        goto fail;
+    }
+    if (!imd_arg_given(&doc, &args, "config") || !imd_arg_given(&doc, &args, "drop")) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--config FILE and --drop FILE are required");
+        goto fail;
+    }
+    if (imd_arg_long(&doc, &args, "copies", 1, 16, &copies, &err) ||
+        imd_arg_choice(&doc, &args, "eol", imd_eol_words, &eol, &err) ||
+        imd_arg_choice(&doc, &args, "parity", imd_parity_words, &parity, &err) ||
+        (imd_arg_given(&doc, &args, "damage") &&
+         imd_damage_parse(imd_arg_str(&doc, &args, "damage"), damage, 64, &style.ndamage, &err)))
+        goto fail;
+    if (imd_synth_config_read(&cfg, imd_arg_str(&doc, &args, "config"), &err) ||
+        imd_kin_config_read(&drop, imd_arg_str(&doc, &args, "drop"), &err) ||
+        imd_layout_read(&layout, imd_arg_str(&doc, &args, "layout"), &err) ||
+        imd_calib_read(&set, imd_arg_str(&doc, &args, "set"), &err) ||
+        imd_synth_make(&cfg, &drop, &layout, &set, &truth, &err))
+        goto fail;
+    ram = calloc(layout.ram.last - layout.ram.first + 1, 1);
+    if (!ram) {
+        imd_err_set(&err, IMD_ENOMEM, NULL, 0, "out of memory");
+        goto fail;
+    }
+    style.copies = (int)copies;
+    style.eol = (imd_eol)eol;
+    style.parity = (imd_parity)parity;
+    style.damage = damage;
+    style.title = cfg.title[0] ? cfg.title : "SYNTHETIC DROP";
+    if (imd_pack_frames(&layout, truth.faulty, truth.frames, ram, &err) ||
+        imd_listing_write(stdout, &layout, ram, &style, &err))
+        goto fail;
+    if (imd_arg_given(&doc, &args, "truth") &&
+        write_truth(imd_arg_str(&doc, &args, "truth"), &cfg, &drop, &layout, &truth, args.history,
+                    &err))
+        goto fail;
+    fprintf(stderr, "synth: %llu frames, %d faults injected, %ld saturated readings\n",
+            (unsigned long long)truth.frames, truth.nfaults, truth.saturated);
+    status = IMD_EXIT_OK;
+    goto done;
+fail:
+    status = imd_tool_fail(&doc, &err);
+done:
+    free(ram);
+    imd_synth_free(&truth);
+    imd_calib_free(&set);
+    return status;
+}
