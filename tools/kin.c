@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "imd_kin.h"
 #include "imd_table.h"
@@ -16,6 +17,8 @@ static const imd_opt options[] = {
     {"ic", 0, "FILE", NULL, "write the simulator's initial conditions to FILE"},
     {"ic-time", 0, "S", NULL, "time of the initial conditions, instead of the configuration's"},
     {"no-bias", 0, NULL, NULL, "leave out the configuration's bias corrections (applied upstream)"},
+    {"plot", 'p', "PREFIX", NULL,
+     "draw PREFIX.angles.svg, PREFIX.speeds.svg and PREFIX.trajectory.svg with gnuplot"},
     {"quiet", 'q', NULL, NULL, "no summary on standard error"},
 };
 
@@ -51,9 +54,50 @@ static const imd_tool_doc doc = {
 static const char *const input_cols[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
                                                      "ay_m_s2", "az_m_s2", "dp_mmH2O"};
 
+typedef struct sinks {
+    imd_out *out, *copy; /* the stream, and a copy for the pictures */
+} sinks;
+
+static int write_one(const imd_kin_state *s, imd_out *out);
+
 static int write_row(const imd_kin_state *s, void *user)
 {
-    imd_out *out = user;
+    sinks *k = user;
+    return write_one(s, k->out) || (k->copy && write_one(s, k->copy));
+}
+
+/* Figures like the seed's 3.62 (angles) and 3.63 (speeds, trajectory). */
+static imd_status plot(const char *data, const char *prefix, const char *title, imd_err *err)
+{
+    FILE *gp = popen("gnuplot", "w");
+    if (!gp)
+        return imd_err_set(err, IMD_EIO, NULL, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
+    fprintf(gp, "set terminal svg size 1000,640 dynamic\nset datafile separator ','\n"
+                "set datafile commentschars '#'\nset key autotitle columnhead noenhanced\n"
+                "set grid\nset xlabel 'time t (s)'\n");
+    fprintf(gp, "set output '%s.angles.svg'\nset ylabel 'angle (deg)'\n"
+                "set title \"Euler angles and attitude: %s\" noenhanced\n"
+                "plot '%s' using 1:2 with lines, '' using 1:3 with lines, '' using 1:4 with lines, "
+                "'' using 1:23 with lines\n",
+            prefix, title, data);
+    fprintf(gp, "set output '%s.speeds.svg'\nset ylabel 'speed (m/s)'\n"
+                "set title \"Velocity of P in body axes and airspeed at the canopy cp: %s\" noenhanced\n"
+                "plot '%s' using 1:14 with lines, '' using 1:15 with lines, '' using 1:16 with lines, "
+                "'' using 1:17 with lines\n",
+            prefix, title, data);
+    fprintf(gp, "set output '%s.trajectory.svg'\nset xlabel 'X (m)'\nset ylabel 'Y (m)'\n"
+                "set zlabel 'height above release, -Z (m)' rotate\nset view 60, 30\n"
+                "set xyplane relative 0\n"
+                "set title \"Trajectory of P in inertial axes: %s\" noenhanced\n"
+                "splot '%s' using 11:12:(-$13) with lines title 'P'\n",
+            prefix, title, data);
+    if (pclose(gp) != 0)
+        return imd_err_set(err, IMD_EIO, prefix, 0, "gnuplot failed (is gnuplot-nox installed?)");
+    return IMD_OK;
+}
+
+static int write_one(const imd_kin_state *s, imd_out *out)
+{
     const double d = 180 / M_PI;
     double v[] = {s->t, s->phi * d, s->theta * d, s->psi * d, s->p, s->q, s->r, s->u, s->v, s->w,
                   s->X, s->Y, s->Z, s->uP, s->vP, s->wP, s->Vcp, s->alpha_cp * d, s->beta_cp * d,
@@ -190,7 +234,33 @@ int main(int argc, char **argv)
         "attitude_deg", "gamma_deg", "omega_X_rad_s", "omega_Y_rad_s", "omega_Z_rad_s",
         "omega_XY_rad_s", "delta_deg", "flags"};
     imd_out_header(&out, names, sizeof names / sizeof names[0]);
-    if (imd_kin_run(&cfg, &sig, write_row, &out, &res, &err) || imd_out_flush(&out, &err))
+    sinks to = {&out, NULL};
+    imd_out copy = {0};
+    FILE *copy_fp = NULL;
+    char copy_path[] = "/tmp/kin-XXXXXX";
+    if (imd_arg_given(&doc, &args, "plot")) {
+        int fd = mkstemp(copy_path);
+        copy_fp = fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (!copy_fp || imd_out_init(&copy, copy_fp, copy_path, &err)) {
+            imd_err_set(&err, IMD_EIO, copy_path, 0, "cannot write a temporary file");
+            goto fail;
+        }
+        imd_out_header(&copy, names, sizeof names / sizeof names[0]);
+        to.copy = &copy;
+    }
+    imd_status run = imd_kin_run(&cfg, &sig, write_row, &to, &res, &err);
+    if (!run)
+        run = imd_out_flush(&out, &err);
+    if (copy_fp) {
+        if (!run)
+            run = imd_out_flush(&copy, &err);
+        imd_out_free(&copy);
+        fclose(copy_fp);
+        if (!run)
+            run = plot(copy_path, imd_arg_str(&doc, &args, "plot"), table.in.name, &err);
+        remove(copy_path);
+    }
+    if (run)
         goto fail;
     if (imd_arg_given(&doc, &args, "ic")) {
         if (!res.have_ic) {
