@@ -191,3 +191,7 @@ imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE 
 imd_cli(synth_bad_config 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- synth -c tests/data/bad-layout.ini -d drops/demo/demo.ini)
 imd_cli(synth_inconsistent 3 --one-line --stderr "is not the motion's at t = 0" -- sh -c "sed 's/^phi_mean_deg = 0/phi_mean_deg = 3/' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
 imd_cli(synth_help 0 --stdout-has "Usage: synth --config FILE --drop FILE [OPTION]..." -- synth --help)
+foreach(d 02 10 25 29)
+  imd_cli(drop${d}_config 0 --stdout-has "#@ kin.drop drop ${d}" -- sh -c "decode -q drops/demo/demo.lst | calib -q | kin -q --drop drops/drop${d}.ini")
+endforeach()
+imd_cli(catalog 0 --stdout-has "32 drops, 21 with a descent speed" -- sh -c "grep -v '^#' drops/catalog.csv | tail -n +2 | awk -F, '{ n++ } $14 != \"\" { d++ } END { print n \" drops, \" d \" with a descent speed\" }'")
