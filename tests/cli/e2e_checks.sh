@@ -31,19 +31,23 @@ double_damage) # one line damaged in both dumps: its readings missing, every oth
   paste -d, "$w/got" "$w/want" | awk -F, -v status=$status '
     { for (c = 2; c <= 9; c++) { if ($c == "") missing++; else if ($c != $(c + 9)) wrong++ } }
     END { if (status == 1 && missing == 11 && !wrong) print "ok: " missing " missing, none wrong" }' ;;
-kinematics) # the whole reduction against the truth of the demo drop
-  $syn -t "$w/truth" > "$w/lst" 2>/dev/null
-  decode -q "$w/lst" | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5 |
-    kin -q --drop drops/demo/demo.ini | rows > "$w/kin"
+kinematics) # the whole reduction against the truth:
+  # [SYNTH_INI DROP_INI LAYOUT MAX_ANGLE_DEG MAX_UV_M_S MAX_POSITION_M]
+  sy=${2:-drops/demo/synth.ini} dr=${3:-drops/demo/demo.ini} la=${4:-calib/f8-layout.ini}
+  ba=${5:-1.5} bv=${6:-0.5} bx=${7:-5}
+  synth -c "$sy" -d "$dr" -l "$la" -t "$w/truth" > "$w/lst" 2>/dev/null || { echo "synth failed"; exit 1; }
+  decode -q -l "$la" "$w/lst" | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5 |
+    kin -q --drop "$dr" | rows > "$w/kin"
   rows < "$w/truth" > "$w/true"
-  # kin's rows are every 0.1 s from 0 to 40.5 s: the truth's first 406 rows
-  head -n "$(wc -l < "$w/kin")" "$w/true" | paste -d, "$w/kin" - | awk -F, '
+  # kin's rows are every 0.1 s: the truth's rows at those times
+  awk -F, 'NR == FNR { want[sprintf("%.3f", $1)] = 1; next } (sprintf("%.3f", $1) in want)' "$w/kin" "$w/true" |
+    paste -d, "$w/kin" - | awk -F, -v ba="$ba" -v bv="$bv" -v bx="$bx" '
     function abs(x) { return x < 0 ? -x : x }
     { n = 30  # the truth starts at field 31
       for (k = 2; k <= 4; k++) if (abs($k - $(n + k)) > ea) ea = abs($k - $(n + k))
       if ($1 >= 1.5) for (k = 8; k <= 9; k++) if (abs($k - $(n + k)) > ev) ev = abs($k - $(n + k))
       for (k = 11; k <= 13; k++) if (abs($k - $(n + k)) > ex) ex = abs($k - $(n + k)) }
     END { printf "angles %.3f deg, u v %.3f m/s, position %.3f m\n", ea, ev, ex
-          if (ea < 1.5 && ev < 0.5 && ex < 5) print "within bounds" }' ;;
+          if (ea < ba && ev < bv && ex < bx) print "within bounds" }' ;;
 *) echo "e2e_checks.sh: no case $1"; exit 2 ;;
 esac
