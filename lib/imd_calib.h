@@ -64,7 +64,6 @@ enum { IMD_CAL_OK = 0, IMD_CAL_MISSING, IMD_CAL_SATURATED, IMD_CAL_RANGE };
 int imd_sensor_convert(const imd_sensor *s, imd_hysteresis *h, double volts, double *value,
                        double *value2);
 
-#endif
 
 /* ---- the whole stream -------------------------------------------------------------------- */
 
@@ -103,3 +102,5 @@ imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, cons
  * provenance, history and metadata are the caller's to write first. */
 imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_in *in,
                             imd_out *out, imd_calib_stats *stats, imd_err *err);
+
+#endif

@@ -112,10 +112,11 @@ imd_status imd_in_time_order(const imd_in *in, int col, double *previous, int *h
 /* Copy every provenance and metadata line of `in` to `out`, in order. */
 void imd_out_provenance(imd_out *out, const imd_in *in);
 
-#endif
 
 /* t = k / rate_hz, as a decimal that reads back to the double
  * k / rate_hz.  Rates whose period is a finite decimal (10 Hz, 20 Hz, 8 Hz...)
  * take an exact integer path: the exact decimal and the division round to the
  * same double. */
 void imd_out_time(imd_out *out, uint64_t k, double rate_hz);
+
+#endif

@@ -1,10 +1,11 @@
 /* The configuration readers: any bytes as a layout file, as a calibration
- * set (whose table and curve paths then lead nowhere) and as a drop's
- * reduction configuration. */
+ * set (whose table and curve paths then lead nowhere), as a drop's
+ * reduction configuration and as a synthetic drop's configuration. */
 #include "fuzz.h"
 #include "imd_calib.h"
 #include "imd_kin.h"
 #include "imd_layout.h"
+#include "imd_synth.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -19,6 +20,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         imd_calib_free(&set);
     imd_kin_config kin;
     imd_kin_config_read(&kin, path, &err);
+    imd_synth_config syn;
+    imd_synth_config_read(&syn, path, &err);
     remove(path);
     return 0;
 }
