@@ -103,7 +103,7 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
     if (c < 0)
         return imd_err_set(err, IMD_EINPUT, t->in.name, 0, "no column 't_s'");
     if (t->nrows < 2)
-        return imd_err_set(err, IMD_EINPUT, t->in.name, 0, "%zu rows: too few for a spectrum",
+        return imd_err_set(err, IMD_EINPUT, t->in.name, 0, "%zu data rows: too few to analyse",
                            t->nrows);
     size_t missing;
     imd_status s = imd_table_numbers(t, (size_t)c, times, &missing, err);
