@@ -314,6 +314,15 @@ imd_status imd_channel_map_read(const imd_in *in, imd_channel_map *map, imd_err 
 
 int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err)
 {
+    /* the common case, 1 to 4 plain digits, without strtod */
+    const char *s = in->fields[col];
+    int v = 0, n = 0;
+    while (n < 5 && s[n] >= '0' && s[n] <= '9')
+        v = v * 10 + (s[n++] - '0');
+    if (n >= 1 && n <= 4 && !s[n] && v <= 4095) {
+        *code = v;
+        return 1;
+    }
     double x;
     int missing;
     if (imd_in_double(in, (size_t)col, &x, &missing, err) != IMD_OK)
