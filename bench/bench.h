@@ -6,12 +6,17 @@
 #define IMD_BENCH_H
 
 #include <fcntl.h>
+#include <math.h>
 #include <spawn.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "imd_frames.h"
+#include "imd_listing.h"
 
 typedef struct bench_run {
     double wall_s, rss_mb;
@@ -65,6 +70,43 @@ static inline int bench_in_child(int (*fn)(void *), void *arg)
     if (pid < 0 || waitpid(pid, &st, 0) < 0)
         return -1;
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* A listing of smooth made-up codes, mid + amplitude sin(step k + c), filling
+ * the layout's data (bench_decode, bench_pipeline).  0 on success. */
+static inline int bench_make_listing(const char *layout_path, const char *listing_path,
+                                     int copies, int digits, int mid, double amplitude,
+                                     double step, uint64_t *nframes)
+{
+    imd_layout L;
+    imd_err err = {0};
+    if (imd_layout_read(&L, layout_path, &err) != IMD_OK) {
+        fprintf(stderr, "bench: %s\n", err.msg);
+        return -1;
+    }
+    uint64_t frames = imd_frame_geometry_of(&L).frames, n = frames * (uint64_t)L.nchannels;
+    int *codes = malloc(sizeof(int) * n);
+    uint8_t *ram = calloc(L.ram.last - L.ram.first + 1, 1);
+    int rc = -1;
+    if (codes && ram) {
+        for (uint64_t i = 0; i < n; i++) {
+            uint64_t k = i / (uint64_t)L.nchannels, c = i % (uint64_t)L.nchannels;
+            codes[i] = mid + (int)lround(amplitude * sin(step * (double)k + (double)c));
+        }
+        imd_pack_frames(&L, codes, frames, ram, NULL);
+        imd_listing_style style = imd_listing_style_f8();
+        style.copies = copies;
+        style.addr_digits = digits;
+        FILE *fp = fopen(listing_path, "wb");
+        rc = fp && imd_listing_write(fp, &L, ram, &style, NULL) == IMD_OK ? 0 : -1;
+        if (fp)
+            fclose(fp);
+    }
+    free(codes);
+    free(ram);
+    if (nframes)
+        *nframes = frames;
+    return rc;
 }
 
 static inline void bench_header(void)

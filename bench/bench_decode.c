@@ -35,39 +35,11 @@ static const char *layout_text(const char *ram, const char *data)
     return text;
 }
 
-/* A listing of smooth signals filling the layout's data. */
-static int make_listing(const char *layout_path, const char *listing_path, int copies,
-                        int digits)
-{
-    imd_layout L;
-    imd_err err = {0};
-    if (imd_layout_read(&L, layout_path, &err) != IMD_OK) {
-        fprintf(stderr, "bench: %s\n", err.msg);
-        return -1;
-    }
-    uint64_t frames = imd_frame_geometry_of(&L).frames;
-    int *codes = malloc(sizeof(int) * frames * 8);
-    uint8_t *ram = calloc(L.ram.last - L.ram.first + 1, 1);
-    for (uint64_t k = 0; k < frames; k++)
-        for (int c = 0; c < 8; c++)
-            codes[k * 8 + (uint64_t)c] = (int)(2048 + 1500 * __builtin_sin(0.01 * (double)k + c)) & 4095;
-    imd_pack_frames(&L, codes, frames, ram, NULL);
-    imd_listing_style style = imd_listing_style_f8();
-    style.copies = copies;
-    style.addr_digits = digits;
-    FILE *fp = fopen(listing_path, "wb");
-    int rc = fp && imd_listing_write(fp, &L, ram, &style, NULL) == IMD_OK ? 0 : -1;
-    if (fp)
-        fclose(fp);
-    free(codes);
-    free(ram);
-    return rc;
-}
-
 static int make_both(void *arg)
 {
     char **paths = arg;
-    return make_listing(paths[0], paths[1], 1, 8) || make_listing(paths[2], paths[3], 2, 4);
+    return bench_make_listing(paths[0], paths[1], 1, 8, 2048, 1500, 0.01, NULL) ||
+           bench_make_listing(paths[2], paths[3], 2, 4, 2048, 1500, 0.01, NULL);
 }
 
 static double file_mb(const char *path)

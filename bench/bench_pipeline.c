@@ -26,38 +26,10 @@ typedef struct long_job {
     const char *layout, *listing;
 } long_job;
 
-static int make_long_listing(const char *layout_path, const char *listing, uint64_t *frames)
-{
-    imd_layout L;
-    imd_err err = {0};
-    if (imd_layout_read(&L, layout_path, &err) != IMD_OK)
-        return -1;
-    *frames = imd_frame_geometry_of(&L).frames;
-    int *codes = malloc(sizeof(int) * *frames * 8);
-    uint8_t *ram = calloc(L.ram.last - L.ram.first + 1, 1);
-    if (!codes || !ram)
-        return -1;
-    for (uint64_t k = 0; k < *frames; k++)
-        for (int c = 0; c < 8; c++)
-            codes[k * 8 + (uint64_t)c] = 2064 + (int)lround(300 * sin(0.02 * (double)k + c));
-    imd_pack_frames(&L, codes, *frames, ram, NULL);
-    imd_listing_style style = imd_listing_style_f8();
-    style.copies = 1;
-    style.addr_digits = 8;
-    FILE *fp = fopen(listing, "wb");
-    int rc = fp && imd_listing_write(fp, &L, ram, &style, NULL) == IMD_OK ? 0 : -1;
-    if (fp)
-        fclose(fp);
-    free(codes);
-    free(ram);
-    return rc;
-}
-
 static int make_long(void *arg)
 {
     const long_job *job = arg;
-    uint64_t frames;
-    return make_long_listing(job->layout, job->listing, &frames);
+    return bench_make_listing(job->layout, job->listing, 1, 8, 2064, 300, 0.02, NULL);
 }
 
 static int pipeline(const char *tools, const char *listing, const char *layout,
