@@ -30,6 +30,7 @@ typedef struct imd_tool_doc {
     const char *exit_status; /* one "CODE text" per line */
     const char *examples;    /* one "$ command" or comment per line */
     const char *see_also;
+    const char *operand; /* noun of the one optional operand ("listing"); NULL: none taken */
     const imd_opt *opts;
     int nopts;
 } imd_tool_doc;

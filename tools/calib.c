@@ -45,6 +45,7 @@ static const imd_tool_doc doc = {
                    "complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst | calib > demo.si.csv\n"
                 "$ calib --set pre --dp-zero 0.012 drop.codes.csv",
+    .operand = "stream",
     .see_also = "decode(1), docs/calib.md, calib/README.md",
     .opts = options,
     .nopts = sizeof options / sizeof options[0],
@@ -76,10 +77,6 @@ int main(int argc, char **argv)
     char path[1024], zero_source[1100] = "nominal: no zero given";
     const char *which = imd_arg_str(&doc, &args, "set");
 
-    if (args.noperands > 1) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "one stream at most, %d given", args.noperands);
-        goto fail;
-    }
     if (strcmp(which, "post") == 0 || strcmp(which, "pre") == 0)
         snprintf(path, sizeof path, "%s/%s-trial.ini", imd_arg_str(&doc, &args, "calib-dir"),
                  which);

@@ -41,6 +41,7 @@ static const imd_tool_doc doc = {
                    "1 some readings missing or suspect: the output is complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst > demo.codes.csv\n"
                 "$ decode --no-fault-filter --layout my-layout.ini < dump.txt",
+    .operand = "listing",
     .see_also = "encode(1), docs/decode.md, docs/formats.md",
     .opts = options,
     .nopts = sizeof options / sizeof options[0],
@@ -132,10 +133,6 @@ int main(int argc, char **argv)
     const char *path = args.noperands ? args.operand[0] : "-";
     const char *name = strcmp(path, "-") == 0 ? "(standard input)" : path;
 
-    if (args.noperands > 1) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "one listing at most, %d given", args.noperands);
-        goto fail;
-    }
     if (imd_layout_read(&layout, imd_arg_str(&doc, &args, "layout"), &err) ||
         apply_overrides(&layout, &args, &err))
         goto fail;

@@ -39,6 +39,7 @@ static const imd_tool_doc doc = {
         "for testing. A missing code cannot be encoded and is an error.",
     .exit_status = "0 the listing was written\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst | encode --copies 1 --eol lf > copy.lst",
+    .operand = "stream",
     .see_also = "decode(1), docs/encode.md, docs/formats.md",
     .opts = options,
     .nopts = sizeof options / sizeof options[0],
@@ -108,10 +109,6 @@ int main(int argc, char **argv)
     long copies = 2, leader = 40, digits = 4;
     int eol = 0, parity = 0;
 
-    if (args.noperands > 1) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "one stream at most, %d given", args.noperands);
-        goto fail;
-    }
     if (imd_arg_long(&doc, &args, "copies", 1, 16, &copies, &err) ||
         imd_arg_long(&doc, &args, "leader", 0, 100000, &leader, &err) ||
         imd_arg_long(&doc, &args, "addr-digits", 3, 8, &digits, &err) ||

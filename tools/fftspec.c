@@ -52,6 +52,7 @@ static const imd_tool_doc doc = {
     .exit_status = "0 done\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ calib demo.codes.csv | fftspec --columns p_rad_s,q_rad_s --plot rates.svg\n"
                 "$ fftspec -m filter --lowpass dp_mmH2O=2.5 --bias-to az_m_s2=-9.8125 drop.csv",
+    .operand = "stream",
     .see_also = "calib(1), kin(1), docs/fftspec.md",
     .opts = options,
     .nopts = sizeof options / sizeof options[0],
@@ -149,10 +150,6 @@ int main(int argc, char **argv)
     const char *wisdom = imd_arg_str(&doc, &args, "wisdom");
     const char *source = args.noperands ? args.operand[0] : "(standard input)";
 
-    if (args.noperands > 1) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "one stream at most, %d given", args.noperands);
-        goto fail;
-    }
     if (imd_arg_choice(&doc, &args, "mode", "spectrum peaks partitions filter", &mode, &err) ||
         imd_arg_choice(&doc, &args, "weighting", imd_window_words, &weighting, &err) ||
         imd_arg_choice(&doc, &args, "fill", "none linear", &fill, &err) ||

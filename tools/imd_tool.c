@@ -21,6 +21,16 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
         imd_man_write(stdout, doc);
         return IMD_EXIT_OK;
     }
+    int most = doc->operand ? 1 : 0;
+    if (args->noperands > most) {
+        if (most)
+            fprintf(stderr, "%s: one %s at most, %d given (try '%s --help')\n", doc->name,
+                    doc->operand, args->noperands, doc->name);
+        else
+            fprintf(stderr, "%s: no operands taken, '%s' given (try '%s --help')\n", doc->name,
+                    args->operand[0], doc->name);
+        return IMD_EXIT_USAGE;
+    }
     return -1;
 }
 

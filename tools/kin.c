@@ -46,6 +46,7 @@ static const imd_tool_doc doc = {
                    "integrated w_O, flagged kin:N)\n"
                    "1 theta reached +-90 deg: the output stops there\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo.ini",
+    .operand = "stream",
     .see_also = "calib(1), fftspec(1), docs/kin.md",
     .opts = options,
     .nopts = sizeof options / sizeof options[0],
@@ -162,10 +163,6 @@ int main(int argc, char **argv)
     double *cols[IMD_KIN_NCH] = {0}, *times = NULL, rate;
     imd_kin_result res;
 
-    if (args.noperands > 1) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "one stream at most, %d given", args.noperands);
-        goto fail;
-    }
     if (!imd_arg_given(&doc, &args, "drop")) {
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--drop FILE is required");
         goto fail;

@@ -141,10 +141,6 @@ int main(int argc, char **argv)
     long copies = 2;
     int eol = 0, parity = 0;
 
-    if (args.noperands) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "no operands: the listing goes to standard output");
-        goto fail;
-    }
     if (!imd_arg_given(&doc, &args, "config") || !imd_arg_given(&doc, &args, "drop")) {
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--config FILE and --drop FILE are required");
         goto fail;
