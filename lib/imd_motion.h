@@ -23,6 +23,9 @@ void imd_motion_euler(const imd_motion *m, double t, double e[3], double edot[3]
 void imd_motion_rates(const imd_motion *m, double t, double w[3]);
 /* The velocity of O in inertial axes (m/s). */
 void imd_motion_velocity(const imd_motion *m, double t, double V[3]);
+/* Add O's displacement over [t0, t1] (m, inertial axes) to X: its velocity
+ * integrated by Simpson's rule on n panels (the truth of the trajectory). */
+void imd_motion_advance(const imd_motion *m, double t0, double t1, int n, double X[3]);
 /* The velocity of O in body axes (m/s). */
 void imd_motion_velocity_body(const imd_motion *m, double t, double v[3]);
 

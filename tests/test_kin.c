@@ -77,18 +77,14 @@ static errors run_case(const char *name, const imd_motion *m, const double pos[3
         free(t);
         return (errors){INFINITY, INFINITY, INFINITY};
     }
-    /* the truth of P's position: O's inertial velocity integrated finely (Simpson) */
-    double XO[3] = {0, 0, 0}, tt = 0, dt = 1e-3;
+    /* the truth of P's position: O's inertial velocity integrated finely (Simpson,
+     * panels of 1 ms at most) from one output row to the next */
+    double XO[3] = {0, 0, 0}, tt = 0;
     for (int i = 0; i < out->n; i++) {
         const imd_kin_state *s = &out->s[i];
-        while (tt < s->t - 1e-12) {
-            double V0[3], V1[3], V2[3];
-            imd_motion_velocity(m, tt, V0);
-            imd_motion_velocity(m, tt + dt / 2, V1);
-            imd_motion_velocity(m, tt + dt, V2);
-            for (int k = 0; k < 3; k++)
-                XO[k] += dt / 6 * (V0[k] + 4 * V1[k] + V2[k]);
-            tt += dt;
+        if (s->t > tt) {
+            imd_motion_advance(m, tt, s->t, (int)ceil((s->t - tt) / 1e-3), XO);
+            tt = s->t;
         }
         double ea[3], ed[3], v[3], L[3][3];
         imd_motion_euler(m, s->t, ea, ed);

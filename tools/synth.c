@@ -87,17 +87,8 @@ static imd_status write_truth(const char *path, const imd_synth_config *c,
     const double d = 180 / M_PI;
     for (uint64_t i = 0; i < tr->frames; i++) {
         double t = tr->t[i], e[3], ed[3], w[3], v[3], L3[3][3];
-        if (i) { /* O's trajectory: Simpson over the sample step, 10 substeps */
-            double t0 = tr->t[i - 1], h = (t - t0) / 10;
-            for (int k = 0; k < 10; k++) {
-                double a[3], b[3], cc[3], tk = t0 + k * h;
-                imd_motion_velocity(&c->motion, tk, a);
-                imd_motion_velocity(&c->motion, tk + h / 2, b);
-                imd_motion_velocity(&c->motion, tk + h, cc);
-                for (int j = 0; j < 3; j++)
-                    XO[j] += h / 6 * (a[j] + 4 * b[j] + cc[j]);
-            }
-        }
+        if (i) /* O's trajectory over the sample step, 10 Simpson panels */
+            imd_motion_advance(&c->motion, tr->t[i - 1], t, 10, XO);
         imd_motion_euler(&c->motion, t, e, ed);
         imd_motion_rates(&c->motion, t, w);
         imd_motion_velocity_body(&c->motion, t, v);
