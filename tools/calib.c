@@ -1,5 +1,4 @@
 /* calib: raw codes -> physical units through the seed's calibration curves (docs/calib.md). */
-#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -66,7 +65,6 @@ int main(int argc, char **argv)
     int status = imd_tool_start(&doc, argc, argv, &args);
     if (status >= 0)
         return status;
-    gsl_set_error_handler_off(); /* every GSL status is checked */
 
     imd_err err = {0};
     imd_calib_set set = {0};

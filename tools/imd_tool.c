@@ -2,8 +2,12 @@
 
 #include <stdio.h>
 
+#include <gsl/gsl_errno.h>
+
 int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args)
 {
+    /* lib/ checks every GSL status itself; GSL's default handler would abort */
+    gsl_set_error_handler_off();
     imd_err err = {0};
     if (imd_args_parse(doc, argc, argv, args, &err) != IMD_OK) {
         fprintf(stderr, "%s: %s (try '%s --help')\n", doc->name, err.msg, doc->name);

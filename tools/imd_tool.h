@@ -14,8 +14,8 @@
     "3 unusable input: malformed or empty stream, bad configuration file\n"                   \
     "4 I/O failure or out of memory"
 
-/* Parse argv and check the operands against doc->operand (one at most, or
- * none).  Returns -1 when the tool should go on, else the exit code
+/* Turn GSL's aborting error handler off, parse argv and check the operands
+ * against doc->operand (one at most, or none).  Returns -1 when the tool should go on, else the exit code
  * (0 after --help, --version, --man; IMD_EXIT_USAGE after a bad command line). */
 int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args);
 

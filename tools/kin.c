@@ -1,6 +1,5 @@
 /* kin: calibrated signals -> Euler angles, velocities, trajectory, airspeed and the
  * simulator's initial conditions (docs/kin.md). */
-#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -153,7 +152,6 @@ int main(int argc, char **argv)
     int status = imd_tool_start(&doc, argc, argv, &args);
     if (status >= 0)
         return status;
-    gsl_set_error_handler_off(); /* every GSL status is checked */
 
     imd_err err = {0};
     imd_kin_config cfg;

@@ -1,5 +1,4 @@
 /* synth: a synthetic drop with known truth: tape listing and truth (docs/synth.md). */
-#include <gsl/gsl_errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -118,7 +117,6 @@ int main(int argc, char **argv)
     int status = imd_tool_start(&doc, argc, argv, &args);
     if (status >= 0)
         return status;
-    gsl_set_error_handler_off();
 
     imd_err err = {0};
     imd_synth_config cfg;
