@@ -10,6 +10,9 @@
 
 #include "imd_ini.h"
 
+const char *const imd_kin_channel[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
+                                                   "ay_m_s2", "az_m_s2", "dp_mmH2O"};
+
 /* ---- configuration ---------------------------------------------------------------------- */
 
 typedef struct cfg_ctx {
@@ -76,17 +79,18 @@ static int handle(void *user, const char *section, const char *name, const char 
         {"initial", "phi_deg", 1}, {"initial", "theta_deg", 1}, {"initial", "psi_deg", 1},
         {"initial", "suspension_above_O_m", 1}, {"imu", "g_m_s2", 1},
         {"imu", "ax_position_m", 3}, {"imu", "ay_position_m", 3}, {"imu", "az_position_m", 3},
-        {"bias", "p_rad_s", 1}, {"bias", "q_rad_s", 1}, {"bias", "r_rad_s", 1},
-        {"bias", "ax_m_s2", 1}, {"bias", "ay_m_s2", 1}, {"bias", "az_m_s2", 1},
-        {"bias", "dp_mmH2O", 1}, {"pitot", "F1", 1}, {"pitot", "F2", 1},
+        {"pitot", "F1", 1}, {"pitot", "F2", 1},
         {"pitot", "F2_ramp_s", 2}, {"pitot", "temperature_C", 1}, {"pitot", "pressure_hPa", 1},
         {"pitot", "substitute_until_s", 1}, {"points", "cp_z_m", 1}, {"points", "nose_z_m", 1},
         {"points", "reference_z_m", 1}, {"output", "step_s", 1},
         {"output", "initial_conditions_s", 1}};
-    int n = 0;
+    int n = 0, bias = -1; /* [bias]: one key per channel, named as its column */
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
         if (IS(keys[i].section, keys[i].name))
             n = keys[i].n;
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        if (IS("bias", imd_kin_channel[k]))
+            bias = k, n = 1;
     if (!n)
         return bad(x, section, name, "unknown key");
     if (numbers(value, v, n) != 0)
@@ -110,15 +114,8 @@ static int handle(void *user, const char *section, const char *name, const char 
     } else if (strcmp(section, "imu") == 0 && strstr(name, "_position_m") &&
                (name[0] == 'a' && name[1] >= 'x' && name[1] <= 'z' && name[2] == '_')) {
         memcpy(c->accel_pos[name[1] - 'x'], v, sizeof v);
-    } else if (strcmp(section, "bias") == 0) {
-        static const char *const names[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
-                                                       "ay_m_s2", "az_m_s2", "dp_mmH2O"};
-        int k = 0;
-        while (k < IMD_KIN_NCH && strcmp(names[k], name) != 0)
-            k++;
-        if (k == IMD_KIN_NCH)
-            return bad(x, section, name, "not a channel (p_rad_s ... dp_mmH2O)");
-        c->bias[k] = v[0];
+    } else if (bias >= 0) {
+        c->bias[bias] = v[0];
     } else if (IS("pitot", "F1")) {
         c->F1 = v[0];
         x->seen |= SEEN_F1;

@@ -17,6 +17,9 @@
 enum { IMD_KIN_P, IMD_KIN_Q, IMD_KIN_R, IMD_KIN_AX, IMD_KIN_AY, IMD_KIN_AZ, IMD_KIN_DP,
        IMD_KIN_NCH };
 
+/* The column names of kin's input channels, in the order above (units in the names). */
+extern const char *const imd_kin_channel[IMD_KIN_NCH];
+
 /* A drop's reduction configuration (drops/NAME.ini; format in docs/kin.md). */
 typedef struct imd_kin_config {
     char name[96];

@@ -31,8 +31,6 @@ static int handle(void *user, const char *section, const char *name, const char 
     }
     const double deg = M_PI / 180;
     imd_motion *m = &c->motion;
-    static const char *const ch[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
-                                                "ay_m_s2", "az_m_s2", "dp_mmH2O"};
     struct { const char *s, *n; double *p; double scale; } keys[] = {
         {"motion", "phi_mean_deg", &m->phi_mean, deg}, {"motion", "phi_amp_deg", &m->phi_amp, deg},
         {"motion", "phi_hz", &m->phi_hz, 1}, {"motion", "phi_phase_deg", &m->phi_phase, deg},
@@ -52,8 +50,8 @@ static int handle(void *user, const char *section, const char *name, const char 
             target = keys[i].p, scale = keys[i].scale;
     for (int k = 0; !target && k < IMD_KIN_NCH; k++) {
         char b[40], n[40];
-        snprintf(b, sizeof b, "bias_%s", ch[k]);
-        snprintf(n, sizeof n, "noise_%s", ch[k]);
+        snprintf(b, sizeof b, "bias_%s", imd_kin_channel[k]);
+        snprintf(n, sizeof n, "noise_%s", imd_kin_channel[k]);
         if (strcmp(section, "sensors") == 0 && strcmp(name, b) == 0)
             target = &c->bias[k];
         else if (strcmp(section, "sensors") == 0 && strcmp(name, n) == 0)

@@ -51,9 +51,6 @@ static const imd_tool_doc doc = {
     .nopts = sizeof options / sizeof options[0],
 };
 
-static const char *const input_cols[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
-                                                     "ay_m_s2", "az_m_s2", "dp_mmH2O"};
-
 typedef struct sinks {
     imd_out *out, *copy; /* the stream, and a copy for the pictures */
 } sinks;
@@ -182,11 +179,11 @@ int main(int argc, char **argv)
     if (imd_table_times(&table, times, &rate, &err))
         goto fail;
     for (int k = 0; k < IMD_KIN_NCH; k++) {
-        int c = imd_in_col(&table.in, input_cols[k]);
+        int c = imd_in_col(&table.in, imd_kin_channel[k]);
         if (c < 0 && k == IMD_KIN_DP)
             continue; /* no Pitot channel: no airspeed */
         if (c < 0) {
-            imd_err_set(&err, IMD_EINPUT, table.in.name, 0, "no column '%s'", input_cols[k]);
+            imd_err_set(&err, IMD_EINPUT, table.in.name, 0, "no column '%s'", imd_kin_channel[k]);
             goto fail;
         }
         size_t missing;
@@ -198,7 +195,7 @@ int main(int argc, char **argv)
                 imd_err_set(&err, IMD_EINPUT, table.in.name, table.line[r],
                             "column '%s' is missing at t = %g s: kin needs every sample (fftspec "
                             "--fill linear bridges gaps)",
-                            input_cols[k], times[r]);
+                            imd_kin_channel[k], times[r]);
                 goto fail;
             }
     }
