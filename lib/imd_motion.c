@@ -52,15 +52,14 @@ void imd_motion_velocity(const imd_motion *m, double t, double V[3])
 
 void imd_motion_advance(const imd_motion *m, double t0, double t1, int n, double X[3])
 {
-    double h = (t1 - t0) / n, a[3], b[3], c[3];
-    imd_motion_velocity(m, t0, a);
+    double h = (t1 - t0) / n;
     for (int k = 0; k < n; k++) {
-        imd_motion_velocity(m, t0 + (k + 0.5) * h, b);
-        imd_motion_velocity(m, t0 + (k + 1) * h, c);
-        for (int j = 0; j < 3; j++) {
+        double a[3], b[3], c[3], tk = t0 + k * h;
+        imd_motion_velocity(m, tk, a);
+        imd_motion_velocity(m, tk + h / 2, b);
+        imd_motion_velocity(m, tk + h, c);
+        for (int j = 0; j < 3; j++)
             X[j] += h / 6 * (a[j] + 4 * b[j] + c[j]);
-            a[j] = c[j]; /* a panel's end is the next one's start */
-        }
     }
 }
 
