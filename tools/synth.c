@@ -66,16 +66,17 @@ static imd_status write_truth(const char *path, const imd_synth_config *c,
     imd_out_meta(&out, "title", "%s", c->title[0] ? c->title : "SYNTHETIC");
     imd_out_meta(&out, "rate_hz", "%.17g", L->rate_hz);
     imd_out_meta(&out, "synth.seed", "%lu", c->seed);
-    const char *names[64];
-    char buf[40][40];
-    int nn = 0, nb = 0;
     static const char *const fixed[] = {"t_s", "phi_deg", "theta_deg", "psi_deg", "p_rad_s",
                                         "q_rad_s", "r_rad_s", "u_O_m_s", "v_O_m_s", "w_O_m_s",
                                         "X_P_m", "Y_P_m", "Z_P_m", "ax_m_s2", "ay_m_s2",
                                         "az_m_s2", "dp_mmH2O"};
-    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++)
+    enum { NFIXED = sizeof fixed / sizeof fixed[0] };
+    const char *names[NFIXED + 2 * IMD_MAX_CHANNELS];
+    char buf[2 * IMD_MAX_CHANNELS][40];
+    int nn = 0, nb = 0;
+    for (size_t i = 0; i < NFIXED; i++)
         names[nn++] = fixed[i];
-    for (int ch = 0; ch < L->nchannels && nb + 2 <= 40; ch++) {
+    for (int ch = 0; ch < L->nchannels; ch++) {
         snprintf(buf[nb], sizeof buf[0], "%s_code_true", L->channel[ch]);
         names[nn++] = buf[nb++];
         snprintf(buf[nb], sizeof buf[0], "%s_code_listed", L->channel[ch]);
