@@ -110,11 +110,10 @@ static int plot(const imd_fftspec *fs, const char *spectra_path, const char *fil
     const char *ext = strrchr(file, '.');
     const char *term = ext && strcmp(ext, ".png") == 0 ? "pngcairo size 1000,640"
                                                        : "svg size 1000,640 dynamic";
-    FILE *gp = popen("gnuplot", "w");
+    FILE *gp = imd_gnuplot_open(err);
     if (!gp)
-        return imd_err_set(err, IMD_EIO, NULL, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
-    fprintf(gp, "set terminal %s\nset output '%s'\nset datafile separator ','\n"
-                "set datafile commentschars '#'\nset key autotitle columnhead\n"
+        return err->status;
+    fprintf(gp, "set terminal %s\nset output '%s'\nset key autotitle columnhead\n"
                 "set xlabel 'frequency f (Hz)'\nset ylabel 'normalised amplitude F/F_{max} (1)'\n"
                 "set title \"Normalised amplitude spectra: %s, t = %g to %g s, %s weighting\" noenhanced\n"
                 "set grid\nset yrange [0:*]\nplot ",
@@ -125,9 +124,7 @@ static int plot(const imd_fftspec *fs, const char *spectra_path, const char *fil
         fprintf(gp, "%s'%s' every ::1 using 1:%d with lines title '%s' noenhanced", c ? ", " : "",
                 spectra_path, 2 + 5 * c + 4, fs->table.in.cols[fs->col[c]]);
     fprintf(gp, "\n");
-    if (pclose(gp) != 0)
-        return imd_err_set(err, IMD_EIO, file, 0, "gnuplot failed (is gnuplot-nox installed?)");
-    return IMD_OK;
+    return imd_gnuplot_close(gp, file, err);
 }
 
 int main(int argc, char **argv)
@@ -314,15 +311,9 @@ int main(int argc, char **argv)
         if (imd_arg_given(&doc, &args, "plot")) {
             /* gnuplot reads the spectra from a file of their own */
             imd_out file_out = {0};
-            int fd = mkstemp(tmp_path);
-            tmp = fd >= 0 ? fdopen(fd, "w") : NULL;
-            if (!tmp) {
-                imd_err_set(&err, IMD_EIO, tmp_path, 0, "cannot write a temporary file");
+            if (imd_tmp_stream_open(tmp_path, &tmp, &file_out, &err))
                 goto fail;
-            }
-            imd_status st = imd_out_init(&file_out, tmp, tmp_path, &err);
-            if (!st)
-                st = imd_fftspec_spectra(&fs, &file_out, IMD_Q_ALL, &err); /* the plot reads column 5 of each */
+            imd_status st = imd_fftspec_spectra(&fs, &file_out, IMD_Q_ALL, &err); /* the plot reads column 5 of each */
             if (!st)
                 st = imd_out_flush(&file_out, &err);
             imd_out_free(&file_out);

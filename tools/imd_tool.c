@@ -1,6 +1,7 @@
 #include "imd_tool.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -43,4 +44,37 @@ int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err)
     char msg[640];
     fprintf(stderr, "%s: %s\n", doc->name, imd_err_format(err, msg, sizeof msg));
     return imd_exit_code(err->status);
+}
+
+FILE *imd_gnuplot_open(imd_err *err)
+{
+    FILE *gp = popen("gnuplot", "w");
+    if (!gp) {
+        imd_err_set(err, IMD_EIO, NULL, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
+        return NULL;
+    }
+    fprintf(gp, "set datafile separator ','\nset datafile commentschars '#'\n");
+    return gp;
+}
+
+imd_status imd_gnuplot_close(FILE *gp, const char *target, imd_err *err)
+{
+    if (pclose(gp) != 0)
+        return imd_err_set(err, IMD_EIO, target, 0, "gnuplot failed (is gnuplot-nox installed?)");
+    return IMD_OK;
+}
+
+imd_status imd_tmp_stream_open(char *path, FILE **fp, imd_out *out, imd_err *err)
+{
+    int fd = mkstemp(path);
+    *fp = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!*fp)
+        return imd_err_set(err, IMD_EIO, path, 0, "cannot write a temporary file");
+    imd_status s = imd_out_init(out, *fp, path, err);
+    if (s) {
+        fclose(*fp);
+        *fp = NULL;
+        remove(path);
+    }
+    return s;
 }

@@ -6,6 +6,7 @@
 
 #include "imd_err.h"
 #include "imd_opt.h"
+#include "imd_stream.h"
 
 #define IMD_VERSION "0.1.0"
 
@@ -21,5 +22,16 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
 
 /* Print "tool: FILE:LINE: cause" and return the exit code of err->status. */
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err);
+
+/* gnuplot on a pipe, already told how an imudrop stream reads (commas, '#'
+ * lines are comments); NULL with err set when it cannot be run. */
+FILE *imd_gnuplot_open(imd_err *err);
+/* Close the pipe; IMD_EIO naming `target` (the picture) when gnuplot failed. */
+imd_status imd_gnuplot_close(FILE *gp, const char *target, imd_err *err);
+
+/* A temporary file to write a stream into, for gnuplot to read: `path` is a
+ * mkstemp template ("/tmp/TOOL-XXXXXX") and holds the name after.  On failure
+ * nothing is left open. */
+imd_status imd_tmp_stream_open(char *path, FILE **fp, imd_out *out, imd_err *err);
 
 #endif

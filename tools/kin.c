@@ -66,11 +66,10 @@ static int write_row(const imd_kin_state *s, void *user)
 /* Figures like the seed's 3.62 (angles) and 3.63 (speeds, trajectory). */
 static imd_status plot(const char *data, const char *prefix, const char *title, imd_err *err)
 {
-    FILE *gp = popen("gnuplot", "w");
+    FILE *gp = imd_gnuplot_open(err);
     if (!gp)
-        return imd_err_set(err, IMD_EIO, NULL, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
-    fprintf(gp, "set terminal svg size 1000,640 dynamic\nset datafile separator ','\n"
-                "set datafile commentschars '#'\nset key autotitle columnhead noenhanced\n"
+        return err->status;
+    fprintf(gp, "set terminal svg size 1000,640 dynamic\nset key autotitle columnhead noenhanced\n"
                 "set grid\nset xlabel 'time t (s)'\n");
     fprintf(gp, "set output '%s.angles.svg'\nset ylabel 'angle (deg)'\n"
                 "set title \"Euler angles and attitude: %s\" noenhanced\n"
@@ -88,9 +87,7 @@ static imd_status plot(const char *data, const char *prefix, const char *title, 
                 "set title \"Trajectory of P in inertial axes: %s\" noenhanced\n"
                 "splot '%s' using 11:12:(-$13) with lines title 'P'\n",
             prefix, title, data);
-    if (pclose(gp) != 0)
-        return imd_err_set(err, IMD_EIO, prefix, 0, "gnuplot failed (is gnuplot-nox installed?)");
-    return IMD_OK;
+    return imd_gnuplot_close(gp, prefix, err);
 }
 
 static int write_one(const imd_kin_state *s, imd_out *out)
@@ -231,12 +228,8 @@ int main(int argc, char **argv)
     FILE *copy_fp = NULL;
     char copy_path[] = "/tmp/kin-XXXXXX";
     if (imd_arg_given(&doc, &args, "plot")) {
-        int fd = mkstemp(copy_path);
-        copy_fp = fd >= 0 ? fdopen(fd, "w") : NULL;
-        if (!copy_fp || imd_out_init(&copy, copy_fp, copy_path, &err)) {
-            imd_err_set(&err, IMD_EIO, copy_path, 0, "cannot write a temporary file");
+        if (imd_tmp_stream_open(copy_path, &copy_fp, &copy, &err))
             goto fail;
-        }
         imd_out_header(&copy, names, sizeof names / sizeof names[0]);
         to.copy = &copy;
     }
