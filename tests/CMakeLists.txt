@@ -82,6 +82,8 @@ imd_cli(calib_tiny 1 --stdout calib_tiny.csv --stderr "p      converted 6, missi
 imd_cli(calib_dp_zero 1 --stdout-has "#@ calib.dp_zero_V 0.5 (given)" -- calib -q ${TINYSET} --dp-zero 0.5 tests/data/codes-edge.csv)
 imd_cli(calib_dp_zero_from 1 --stdout-has "calib.dp_zero_V 1.7 (mean of 8 readings of tests/data/codes-edge.csv)" -- calib -q ${TINYSET} --dp-zero-from tests/data/codes-edge.csv tests/data/codes-edge.csv)
 imd_cli(calib_demo 0 --stdout calib_demo.csv -- sh -c "decode -q drops/demo/demo.lst | calib -q")
+# every cell of Tables C4.7 and C4.8 on its reading grid (calib/README.md, "The grid")
+imd_cli(calib_accel_grid 0 --stdout accel_grid.txt -- sh tests/cli/accel_grid.sh)
 imd_cli(calib_lost 1 --stdout-has ",,,,,,,,r:M ax:M ay:M az:M dp:M spare:M" -- sh -c "decode -q -l tests/data/tiny-layout.ini tests/data/tiny-lost.lst | calib -q")
 imd_cli(calib_not_decoded 3 --one-line --stderr "no '#@ channels' and '#@ mux' metadata" -- sh -c "grep -v '^#@' tests/data/codes-edge.csv | calib ${TINYSETS}")
 imd_cli(calib_no_column 3 --one-line --stderr "no column 'spare_code'" -- sh -c "cut -d, -f1-5,7 tests/data/codes-edge.csv | calib ${TINYSETS}")

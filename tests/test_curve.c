@@ -137,7 +137,7 @@ static void test_two_branch_file(void)
     CHECK_INT(imd_curve_read(&c, IMD_CALIB_DIR "/accel-y-c4.8.csv", &err), IMD_OK);
     CHECK_INT(c.slope, 1);
     CHECK_INT(c.branch[IMD_RISING].n, 21);
-    CHECK_INT(c.branch[IMD_FALLING].n, 12); /* the unreadable cells are left out */
+    CHECK_INT(c.branch[IMD_FALLING].n, 16); /* the five unreadable cells are left out */
     imd_curve_free(&c);
 }
 
