@@ -7,9 +7,10 @@
 #include "imd_tool.h"
 
 static const imd_opt options[] = {
-    {"set", 's', "SET", "post",
-     "calibration set: 'post' (post-trial), 'pre' (pre-trial), or the path of a set file"},
-    {"calib-dir", 0, "DIR", IMD_CALIB_DIR, "where the sets 'post' and 'pre' are"},
+    {"set", 's', "SET", "accel-pre-gyro-post",
+     "calibration set: a shipped set's name, 'accel-pre-gyro-post' (the seed's reduction: Table "
+     "C4.7's accelerometers, the post-trial gyros) or 'post-trial', or the path of a set file"},
+    {"calib-dir", 0, "DIR", IMD_CALIB_DIR, "where the shipped sets are (NAME.ini)"},
     {"dp-zero", 0, "VOLTS", NULL, "the Pitot transducer's zero offset for this drop, in volts"},
     {"dp-zero-from", 0, "STREAM", NULL,
      "measure the Pitot zero as the mean of a ground-run codes stream (decode's output)"},
@@ -43,7 +44,7 @@ static const imd_tool_doc doc = {
                    "1 some readings missing, suspect, saturated or out of range: the output is "
                    "complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst | calib > demo.si.csv\n"
-                "$ calib --set pre --dp-zero 0.012 drop.codes.csv",
+                "$ calib --set post-trial --dp-zero 0.012 drop.codes.csv",
     .operand = "stream",
     .see_also = "decode(1), docs/calib.md, calib/README.md",
     .opts = options,
@@ -75,11 +76,16 @@ int main(int argc, char **argv)
     char path[1024], zero_source[1100] = "nominal: no zero given";
     const char *which = imd_arg_str(&doc, &args, "set");
 
-    if (strcmp(which, "post") == 0 || strcmp(which, "pre") == 0)
-        snprintf(path, sizeof path, "%s/%s-trial.ini", imd_arg_str(&doc, &args, "calib-dir"),
-                 which);
-    else
-        snprintf(path, sizeof path, "%s", which);
+    /* a name without a folder or ".ini" is a shipped set's, in --calib-dir */
+    size_t len = strlen(which);
+    int named = !strchr(which, '/') && !(len >= 4 && strcmp(which + len - 4, ".ini") == 0);
+    int written = named ? snprintf(path, sizeof path, "%s/%s.ini",
+                                   imd_arg_str(&doc, &args, "calib-dir"), which)
+                        : snprintf(path, sizeof path, "%s", which);
+    if (written < 0 || (size_t)written >= sizeof path) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "option '--set': the path is too long");
+        goto fail;
+    }
     if (imd_calib_read(&set, path, &err))
         goto fail;
 
