@@ -65,6 +65,15 @@ static int handle(void *user, const char *section, const char *name, const char 
         snprintf(c->name, sizeof c->name, "%s", value);
         return 1;
     }
+    if (IS("bias", "calibration_set")) {
+        /* a set's name (calib's [set] name), compared with the stream's #@ calib.set */
+        size_t len = strlen(value);
+        if (len == 0 || len >= sizeof c->calibration_set ||
+            strspn(value, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") != len)
+            return bad(x, section, name, "not a set name (letters, digits, '.', '_', '-'; 1-63)");
+        memcpy(c->calibration_set, value, len + 1);
+        return 1;
+    }
     if (IS("imu", "rate_derivative")) {
         if (strcmp(value, "trpls") != 0 && strcmp(value, "spline") != 0)
             return bad(x, section, name, "not trpls or spline");

@@ -28,6 +28,7 @@ typedef struct imd_kin_config {
     double g;                    /* m/s^2: local gravity (C2.6) */
     double accel_pos[3][3];      /* m: the x, y, z accelerometers' centres wrt O (C2.7) */
     double bias[IMD_KIN_NCH];    /* added to each channel, in its unit */
+    char calibration_set[64];    /* the calibration set the corrections belong to; "": none */
     double rho;                  /* kg/m^3: from the station's temperature and pressure */
     double F1, F2;               /* Pitot factors (3.8.4): U_inf/U_i and the canopy's */
     double F2_t0, F2_t1;         /* s: F2 ramps from 1 at F2_t0 to F2 at F2_t1 (Fig. 3.52) */

@@ -186,6 +186,13 @@ imd_cli(kin_missing_drop 4 --one-line --stderr "cannot open drop configuration" 
 imd_cli(kin_no_column 3 --one-line --stderr "no column 'q_rad_s'" -- sh -c "sed 's/,q_rad_s,/,qq_rad_s,/' tests/golden/calib_demo.csv | kin --drop drops/demo/demo.ini")
 imd_cli(kin_missing_sample 3 --one-line --stderr "column 'r_rad_s' is missing at t = 0.1 s" -- sh -c "${KIN_DEMO} | awk -F, 'BEGIN { OFS = \",\" } /^0.1,/ { $4 = \"\" } { print }' | kin --drop drops/demo/demo.ini")
 imd_cli(kin_unsorted 3 --one-line --stderr "does not follow" -- kin --drop drops/demo/demo.ini tests/data/bad/unsorted.csv)
+# the drop configuration's corrections and the stream's calibration set (docs/kin.md)
+set(KIN_SET "decode -q drops/demo/demo.lst | calib -q")
+imd_cli(kin_set_warning 0 --stdout-has "#@ kin.set_warning the drop configuration's bias corrections belong to the calibration set accel-pre-gyro-post, the stream's is post-trial" --stderr "the stream's is post-trial (calib --set accel-pre-gyro-post)" -- sh -c "${KIN_SET} --set post-trial | kin --drop tests/data/set-drop.ini")
+imd_cli(kin_set_same 0 --stdout-has "0 set warnings" -- sh -c "${KIN_SET} | kin -q --drop tests/data/set-drop.ini | awk '/set_warning/ { n++ } END { print n + 0 \" set warnings\" }'")
+imd_cli(kin_set_not_given 0 --stdout-has "#@ kin.set_warning the drop configuration's bias corrections belong to the calibration set accel-pre-gyro-post, the stream's is not given" -- sh -c "${KIN_SET} | grep -v '^#@ calib.set' | kin -q --drop tests/data/set-drop.ini")
+imd_cli(kin_set_no_bias 0 --stdout-has "0 set warnings" -- sh -c "${KIN_SET} --set post-trial | kin -q --no-bias --drop tests/data/set-drop.ini | awk '/set_warning/ { n++ } END { print n + 0 \" set warnings\" }'")
+imd_cli(kin_set_bad_name 3 --one-line --stderr "[bias] calibration_set: not a set name" -- sh -c "sed 's/^calibration_set = .*/calibration_set = a set/' tests/data/set-drop.ini > $IMD_WORK/d.ini && kin --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
 imd_cli(kin_help 0 --stdout-has "Usage: kin --drop FILE [OPTION]... [STREAM]" -- kin --help)
 
 # synth, and end to end on synthetic drops with known truth (tests/cli/e2e_checks.sh)
@@ -204,6 +211,10 @@ imd_cli(e2e_lever_arms 0 --stdout-has "within bounds" -- ${E2E} kinematics drops
 imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini tests/data/e2e/f8-20hz.ini)
 # a reserved housekeeping region inside the data: skipped when packing and decoding
 imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/nofault-synth.ini drops/demo/demo.ini tests/data/e2e/f8-reserved.ini)
+# drop 2's reduction configuration with the seed's corrections, on a synthetic drop whose sensors
+# carry the seed's biases: measured 1.14 deg, 0.96 m/s, 21.4 m (without the corrections 169 deg):
+# asserted with half as much again
+imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.7 1.5 32)
 imd_cli(synth_demo_listing 0 --stdout demo.lst -- sh -c "synth -c drops/demo/synth.ini -d drops/demo/demo.ini --damage 1:0x0300:nonhex,2:0x0A00:cut 2>/dev/null")
 imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE are required" -- synth)
 imd_cli(synth_no_operands 2 --one-line --stderr "no operands taken, 'out.lst' given" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini out.lst)
@@ -211,7 +222,8 @@ imd_cli(synth_bad_config 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: 
 imd_cli(synth_inconsistent 3 --one-line --stderr "is not the motion's at t = 0" -- sh -c "sed 's/^phi_mean_deg = 0/phi_mean_deg = 3/' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
 imd_cli(synth_help 0 --stdout-has "Usage: synth --config FILE --drop FILE [OPTION]..." -- synth --help)
 foreach(d 02 10 25 29)
-  imd_cli(drop${d}_config 0 --stdout-has "#@ kin.drop drop ${d}" -- sh -c "decode -q drops/demo/demo.lst | calib -q | kin -q --drop drops/drop${d}.ini")
+  # the demo's sensors have not the seed's biases: --no-bias (e2e_drop02_biases checks them)
+  imd_cli(drop${d}_config 0 --stdout-has "#@ kin.drop drop ${d}" -- sh -c "decode -q drops/demo/demo.lst | calib -q | kin -q --no-bias --drop drops/drop${d}.ini")
 endforeach()
 imd_cli(catalog 0 --stdout-has "32 drops, 21 with a descent speed" -- sh -c "grep -v '^#' drops/catalog.csv | tail -n +2 | awk -F, '{ n++ } $14 != \"\" { d++ } END { print n \" drops, \" d \" with a descent speed\" }'")
 # the times are HH:MM (the trailing digits of four were the canopy's size, drops/README.md)

@@ -216,6 +216,17 @@ int main(int argc, char **argv)
     if (!no_bias && upstream)
         imd_out_meta(&out, "kin.warning", "fftspec corrected biases upstream and the drop "
                                           "configuration's are applied too: give --no-bias?");
+    /* the seed's corrections hold for the curves they were estimated with (calib/README.md) */
+    const char *set = imd_in_meta(&table.in, "calib.set"); /* "NAME (FILE)" */
+    size_t set_len = set ? strcspn(set, " ") : 0;
+    int other_set = !no_bias && cfg.calibration_set[0] &&
+                    (!set || set_len != strlen(cfg.calibration_set) ||
+                     strncmp(set, cfg.calibration_set, set_len) != 0);
+    if (other_set)
+        imd_out_meta(&out, "kin.set_warning",
+                     "the drop configuration's bias corrections belong to the calibration set "
+                     "%s, the stream's is %.*s",
+                     cfg.calibration_set, set ? (int)set_len : 9, set ? set : "not given");
     static const char *const names[] = {
         "t_s", "phi_deg", "theta_deg", "psi_deg", "p_rad_s", "q_rad_s", "r_rad_s", "u_O_m_s",
         "v_O_m_s", "w_O_m_s", "X_P_m", "Y_P_m", "Z_P_m", "u_P_m_s", "v_P_m_s", "w_P_m_s",
@@ -264,6 +275,11 @@ int main(int argc, char **argv)
             fprintf(stderr, "kin: theta reached %.2f deg at t = %g s: Eqn 2.21 is singular at "
                             "+-90 deg; the output stops there\n",
                     res.theta_stop * 180 / M_PI, res.t_end);
+        if (other_set)
+            fprintf(stderr, "kin: the drop configuration's bias corrections belong to the "
+                            "calibration set %s, the stream's is %.*s (calib --set %s)\n",
+                    cfg.calibration_set, set ? (int)set_len : 9, set ? set : "not given",
+                    cfg.calibration_set);
         if (res.no_airspeed)
             fprintf(stderr, "kin: %ld rows wanted the Pitot airspeed where dp was not positive "
                             "(flagged kin:N; low-pass dp first: fftspec)\n",
