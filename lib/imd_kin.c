@@ -92,7 +92,7 @@ static int handle(void *user, const char *section, const char *name, const char 
         {"pitot", "F2_ramp_s", 2}, {"pitot", "temperature_C", 1}, {"pitot", "pressure_hPa", 1},
         {"pitot", "substitute_until_s", 1}, {"points", "cp_z_m", 1}, {"points", "nose_z_m", 1},
         {"points", "reference_z_m", 1}, {"output", "step_s", 1},
-        {"output", "initial_conditions_s", 1}};
+        {"output", "initial_conditions_s", 1}, {"output", "touchdown_s", 1}};
     int n = 0, bias = -1; /* [bias]: one key per channel, named as its column */
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
         if (IS(keys[i].section, keys[i].name))
@@ -155,6 +155,10 @@ static int handle(void *user, const char *section, const char *name, const char 
         c->step = v[0];
     } else if (IS("output", "initial_conditions_s")) {
         c->t_ic = v[0];
+    } else if (IS("output", "touchdown_s")) {
+        if (!(v[0] > 0))
+            return bad(x, section, name, "not a positive time");
+        c->t_touchdown = v[0];
     } else {
         return bad(x, section, name, "unknown key");
     }
@@ -195,6 +199,16 @@ imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err
 }
 
 /* ---- signals ---------------------------------------------------------------------------- */
+
+size_t imd_kin_until_touchdown(const imd_kin_config *c, const double *t, size_t n)
+{
+    if (!(c->t_touchdown > 0))
+        return n;
+    size_t k = 0;
+    while (k < n && t[k] <= c->t_touchdown + 1e-9) /* a sample at touchdown itself is kept */
+        k++;
+    return k;
+}
 
 void imd_trpls(const double *t, const double *x, size_t n, double *dx)
 {

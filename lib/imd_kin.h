@@ -37,6 +37,7 @@ typedef struct imd_kin_config {
     int spline_derivative;       /* 1: p' q' r' from the interpolant's slope, not TRPLS */
     double step;                 /* s: output step */
     double t_ic;                 /* s: time of the initial conditions */
+    double t_touchdown;          /* s: the record ends at touchdown (Table 3.3); 0: not given */
 } imd_kin_config;
 
 imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err);
@@ -53,6 +54,11 @@ typedef struct imd_kin_signals {
     gsl_interp *interp[IMD_KIN_NCH + 3];
     gsl_interp_accel *accel[IMD_KIN_NCH + 3];
 } imd_kin_signals;
+
+/* How many of the n samples (times increasing) lie at or before the configuration's
+ * touchdown: the seed's record ends at impact, and its output 0.2 s before (Sec. 3.8.5,
+ * Sec. 4.3: "179.3 m at 0.2 s before impact").  All n when no touchdown is given. */
+size_t imd_kin_until_touchdown(const imd_kin_config *c, const double *t, size_t n);
 
 /* Take the n samples (times strictly increasing); copies them. */
 imd_status imd_kin_signals_init(imd_kin_signals *s, size_t n, const double *t,

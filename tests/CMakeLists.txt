@@ -193,6 +193,11 @@ imd_cli(kin_set_same 0 --stdout-has "0 set warnings" -- sh -c "${KIN_SET} | kin 
 imd_cli(kin_set_not_given 0 --stdout-has "#@ kin.set_warning the drop configuration's bias corrections belong to the calibration set accel-pre-gyro-post, the stream's is not given" -- sh -c "${KIN_SET} | grep -v '^#@ calib.set' | kin -q --drop tests/data/set-drop.ini")
 imd_cli(kin_set_no_bias 0 --stdout-has "0 set warnings" -- sh -c "${KIN_SET} --set post-trial | kin -q --no-bias --drop tests/data/set-drop.ini | awk '/set_warning/ { n++ } END { print n + 0 \" set warnings\" }'")
 imd_cli(kin_set_bad_name 3 --one-line --stderr "[bias] calibration_set: not a set name" -- sh -c "sed 's/^calibration_set = .*/calibration_set = a set/' tests/data/set-drop.ini > $IMD_WORK/d.ini && kin --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
+# the record ends at touchdown (drop 2's 37.35 s): the output 0.2 s before, the landing's samples left out
+imd_cli(kin_touchdown 0 --stdout-has "#@ kin.touchdown_s 37.35 (34 samples after it left out)" --stderr "touchdown at 37.35 s: the 34 samples after it left out" -- sh -c "decode -q drops/demo/demo.lst | calib -q | kin --no-bias --drop drops/drop02.ini")
+imd_cli(kin_touchdown_rows 0 --stdout-has "372 37.1" -- sh -c "decode -q drops/demo/demo.lst | calib -q | kin -q --no-bias --drop drops/drop02.ini | grep -v '^#' | tail -n +2 | awk -F, 'END { print NR, $1 }'")
+imd_cli(kin_touchdown_landing 0 --stdout-has "372 37.1" -- sh -c "decode -q drops/demo/demo.lst | calib -q | awk -F, 'BEGIN { OFS = \",\" } /^39,/ { $4 = \"\" } { print }' | kin -q --no-bias --drop drops/drop02.ini | grep -v '^#' | tail -n +2 | awk -F, 'END { print NR, $1 }'")
+imd_cli(kin_touchdown_bad 3 --one-line --stderr "[output] touchdown_s: not a positive time" -- sh -c "sed 's/^touchdown_s = 37.35/touchdown_s = 0/' drops/drop02.ini > $IMD_WORK/d.ini && kin --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
 imd_cli(kin_help 0 --stdout-has "Usage: kin --drop FILE [OPTION]... [STREAM]" -- kin --help)
 
 # synth, and end to end on synthetic drops with known truth (tests/cli/e2e_checks.sh)
@@ -212,9 +217,9 @@ imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/
 # a reserved housekeeping region inside the data: skipped when packing and decoding
 imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/nofault-synth.ini drops/demo/demo.ini tests/data/e2e/f8-reserved.ini)
 # drop 2's reduction configuration with the seed's corrections, on a synthetic drop whose sensors
-# carry the seed's biases: measured 1.14 deg, 0.96 m/s, 21.4 m (without the corrections 169 deg):
-# asserted with half as much again
-imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.7 1.5 32)
+# carry the seed's biases, to drop 2's touchdown: measured 0.78 deg, 0.96 m/s, 19.0 m (without the
+# corrections 169 deg): asserted with half as much again
+imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.2 1.5 29)
 imd_cli(synth_demo_listing 0 --stdout demo.lst -- sh -c "synth -c drops/demo/synth.ini -d drops/demo/demo.ini --damage 1:0x0300:nonhex,2:0x0A00:cut 2>/dev/null")
 imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE are required" -- synth)
 imd_cli(synth_no_operands 2 --one-line --stderr "no operands taken, 'out.lst' given" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini out.lst)

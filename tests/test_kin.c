@@ -199,6 +199,23 @@ static void test_trpls(void)
     CHECK_NEAR(d[5], 2, 0);
 }
 
+static void test_touchdown(void)
+{
+    /* the record ends at touchdown (Sec. 3.8.5, 4.3): drop 2's 37.35 s in a 40.8 s record at 10 Hz */
+    double t[408];
+    for (int i = 0; i < 408; i++)
+        t[i] = i * 0.1;
+    imd_kin_config c;
+    memset(&c, 0, sizeof c);
+    CHECK_INT(imd_kin_until_touchdown(&c, t, 408), 408); /* none given: every sample */
+    c.t_touchdown = 37.35;
+    CHECK_INT(imd_kin_until_touchdown(&c, t, 408), 374); /* 0 ... 37.3 s */
+    c.t_touchdown = 37.3;
+    CHECK_INT(imd_kin_until_touchdown(&c, t, 408), 374); /* a sample at touchdown is kept */
+    c.t_touchdown = 44.05;
+    CHECK_INT(imd_kin_until_touchdown(&c, t, 408), 408); /* the memory filled before the landing */
+}
+
 static void test_pendulum_ic(void)
 {
     /* C2.8: V_O(0) = w(0) x (0, 0, z0): p = 0.1, q = -0.2 rad/s, z0 = 4 m: u = -0.8, v = -0.4 */
@@ -261,6 +278,7 @@ int main(void)
 {
     gsl_set_error_handler_off();
     test_trpls();
+    test_touchdown();
     test_pendulum_ic();
     test_at_rest();
     test_pure_spin();

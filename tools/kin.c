@@ -37,7 +37,8 @@ static const imd_tool_doc doc = {
         "The Pitot airspeed at the nose, w_N = F1 F2(t) sqrt(2 dp / rho) (Sec. 3.8.4), replaces "
         "w_O until the configuration's substitution time (C2.4), or always. A dp that is not "
         "positive gives no airspeed: never the root of a negative number.\n\n"
-        "Output every step (0.1 s) until 0.2 s before the last sample, as in the seed; with "
+        "Output every step (0.1 s) until 0.2 s before the last sample, as in the seed, the "
+        "samples after the configuration's touchdown time (if given) left out; with "
         "--ic the state at the initial-conditions time goes to a file for the simulator. The "
         "integration stops, and says so, where theta comes within 0.5 deg of +-90 deg, where the "
         "Euler angles of Eqn 2.21 are singular.",
@@ -175,6 +176,8 @@ int main(int argc, char **argv)
     }
     if (imd_table_times(&table, times, &rate, &err))
         goto fail;
+    /* the record ends at touchdown: the landing's samples are left out (Sec. 3.8.5) */
+    size_t n_keep = imd_kin_until_touchdown(&cfg, times, table.nrows);
     for (int k = 0; k < IMD_KIN_NCH; k++) {
         int c = imd_in_col(&table.in, imd_kin_channel[k]);
         if (c < 0 && k == IMD_KIN_DP)
@@ -187,7 +190,7 @@ int main(int argc, char **argv)
         cols[k] = malloc((table.nrows ? table.nrows : 1) * sizeof *cols[k]);
         if (!cols[k] || imd_table_numbers(&table, (size_t)c, cols[k], &missing, &err))
             goto fail;
-        for (size_t r = 0; missing && r < table.nrows; r++)
+        for (size_t r = 0; missing && r < n_keep; r++)
             if (isnan(cols[k][r])) {
                 imd_err_set(&err, IMD_EINPUT, table.in.name, table.line[r],
                             "column '%s' is missing at t = %g s: kin needs every sample (fftspec "
@@ -196,7 +199,7 @@ int main(int argc, char **argv)
                 goto fail;
             }
     }
-    if (imd_kin_signals_init(&sig, table.nrows, times, cols, &err))
+    if (imd_kin_signals_init(&sig, n_keep, times, cols, &err))
         goto fail;
     imd_table_drop_cells(&table);
 
@@ -213,6 +216,12 @@ int main(int argc, char **argv)
     imd_format_double(rho, sizeof rho, cfg.rho);
     imd_out_meta(&out, "kin.drop", "%s", cfg.name[0] ? cfg.name : "-");
     imd_out_meta(&out, "kin.rho_kg_m3", "%s", rho);
+    if (cfg.t_touchdown > 0) {
+        char td[32];
+        imd_format_double(td, sizeof td, cfg.t_touchdown);
+        imd_out_meta(&out, "kin.touchdown_s", "%s (%zu samples after it left out)", td,
+                     table.nrows - n_keep);
+    }
     if (!no_bias && upstream)
         imd_out_meta(&out, "kin.warning", "fftspec corrected biases upstream and the drop "
                                           "configuration's are applied too: give --no-bias?");
@@ -271,6 +280,9 @@ int main(int argc, char **argv)
     if (!imd_arg_given(&doc, &args, "quiet")) {
         fprintf(stderr, "kin: %s: %zu samples at %g Hz, output to t = %g s\n", table.in.name,
                 sig.n, rate, res.t_end);
+        if (n_keep < table.nrows)
+            fprintf(stderr, "kin: touchdown at %g s: the %zu samples after it left out\n",
+                    cfg.t_touchdown, table.nrows - n_keep);
         if (res.stopped_theta)
             fprintf(stderr, "kin: theta reached %.2f deg at t = %g s: Eqn 2.21 is singular at "
                             "+-90 deg; the output stops there\n",
