@@ -448,6 +448,9 @@ static void fill_state(const run_ctx *x, double t, const double y[], imd_kin_sta
     imd_kin_lio(s->phi, s->theta, s->psi, L);
     s->attitude = acos(fmax(-1, fmin(1, L[2][2])));           /* 2.28 */
     s->gamma = atan2(L[1][2], L[0][2]);                        /* 2.29: the axis in IXY */
+    /* 2.29 as printed, a body angle that leaves psi out: the principal value of the
+     * arctangent; at phi = theta = 0 it is 0/0, and left for the writer to show empty */
+    s->gamma_printed = atan(-sin(s->phi) * cos(s->theta) / sin(s->theta));
     for (int i = 0; i < 3; i++)                                /* 2.30 */
         s->omega_I[i] = L[i][0] * s->p + L[i][1] * s->q + L[i][2] * s->r;
     s->omega_XY = hypot(s->omega_I[0], s->omega_I[1]);         /* 2.32 */

@@ -81,7 +81,8 @@ typedef struct imd_kin_state {
     double alpha_cp, beta_cp;        /* rad (2.10, 2.11) */
     double Vnose, alpha_r_nose;      /* m/s, rad: resultant at the nose (2.7, 2.8) */
     double wN;                       /* m/s: Pitot airspeed at the nose; NAN: none */
-    double attitude, gamma;          /* rad (2.28, 2.29) */
+    double attitude, gamma;          /* rad (2.28; 2.29 read as the axis's azimuth in IXY) */
+    double gamma_printed;            /* rad: 2.29 as printed, atan(-sin phi cot theta); NAN: 0/0 */
     double omega_I[3], omega_XY, delta; /* rad/s, rad/s, rad (2.30-2.33) */
     int substituted;                 /* w_O was w_N here */
     int no_airspeed;                 /* dp <= 0 where w_N was wanted */

@@ -216,6 +216,48 @@ static void test_touchdown(void)
     CHECK_INT(imd_kin_until_touchdown(&c, t, 408), 408); /* the memory filled before the landing */
 }
 
+/* gamma (the axis's azimuth in IXY) and gamma_printed (Eqn 2.29 as printed) at fixed angles:
+ * no rates, so the initial angles stand at the first row */
+static imd_kin_state fixed_angles(double phi_deg, double theta_deg, double psi_deg)
+{
+    double t[3] = {0, 0.1, 0.2}, zero[3] = {0}, az[3] = {-9.8125, -9.8125, -9.8125};
+    double *x[IMD_KIN_NCH] = {zero, zero, zero, zero, zero, az, NULL};
+    imd_kin_signals sig;
+    imd_kin_signals_init(&sig, 3, t, x, NULL);
+    imd_motion m = {0};
+    const double pos[3][3] = {{0}};
+    imd_kin_config c = config_for(&m, pos);
+    const double deg = M_PI / 180;
+    c.phi0 = phi_deg * deg, c.theta0 = theta_deg * deg, c.psi0 = psi_deg * deg;
+    imd_kin_result res;
+    rows r = {0};
+    imd_kin_run(&c, &sig, keep, &r, &res, NULL);
+    imd_kin_signals_free(&sig);
+    CHECK(r.n >= 1);
+    return r.s[0];
+}
+
+static void test_gamma(void)
+{
+    const double d = 180 / M_PI;
+    /* phi 30, theta 20 deg: printed atan(-sin 30 cot 20) = -53.95 deg; the axis (cf st, -sf, ...)
+     * points at atan2(-0.5, 0.866 x 0.342) = -59.35 deg */
+    imd_kin_state s = fixed_angles(30, 20, 0);
+    CHECK_NEAR(s.gamma_printed * d, atan(-0.5 / tan(20 / d)) * d, 1e-9);
+    CHECK_NEAR(s.gamma_printed * d, -53.95, 0.01);
+    CHECK_NEAR(s.gamma * d, -59.35, 0.01);
+    /* small angles, psi = 0: the two agree (1 and 2 deg: -26.56 and -26.57 deg) */
+    s = fixed_angles(1, 2, 0);
+    CHECK_NEAR(s.gamma_printed * d, s.gamma * d, 0.02);
+    /* psi turns the inertial azimuth, not the printed body angle */
+    imd_kin_state t = fixed_angles(1, 2, 40);
+    CHECK_NEAR(t.gamma * d, s.gamma * d + 40, 1e-9);
+    CHECK_NEAR(t.gamma_printed * d, s.gamma_printed * d, 1e-12);
+    /* the axis vertical: 0/0, no value */
+    s = fixed_angles(0, 0, 0);
+    CHECK(isnan(s.gamma_printed));
+}
+
 static void test_pendulum_ic(void)
 {
     /* C2.8: V_O(0) = w(0) x (0, 0, z0): p = 0.1, q = -0.2 rad/s, z0 = 4 m: u = -0.8, v = -0.4 */
@@ -279,6 +321,7 @@ int main(void)
     gsl_set_error_handler_off();
     test_trpls();
     test_touchdown();
+    test_gamma();
     test_pendulum_ic();
     test_at_rest();
     test_pure_spin();

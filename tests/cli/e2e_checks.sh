@@ -43,7 +43,7 @@ kinematics) # the whole reduction against the truth:
   awk -F, 'NR == FNR { want[sprintf("%.3f", $1)] = 1; next } (sprintf("%.3f", $1) in want)' "$w/kin" "$w/true" |
     paste -d, "$w/kin" - | awk -F, -v ba="$ba" -v bv="$bv" -v bx="$bx" '
     function abs(x) { return x < 0 ? -x : x }
-    { n = 30  # the truth starts at field 31
+    { n = 31  # kin writes 31 columns: the truth starts at field 32
       for (k = 2; k <= 4; k++) if (abs($k - $(n + k)) > ea) ea = abs($k - $(n + k))
       if ($1 >= 1.5) for (k = 8; k <= 9; k++) if (abs($k - $(n + k)) > ev) ev = abs($k - $(n + k))
       for (k = 11; k <= 13; k++) if (abs($k - $(n + k)) > ex) ex = abs($k - $(n + k)) }
