@@ -16,7 +16,7 @@ static const imd_opt options[] = {
     {"fill", 0, "HOW", "none", "missing samples: none (refuse) or linear (interpolate, flag I)"},
     {"quantities", 0, "LIST", "A,B,F,psd,Fnorm", "spectrum mode: which quantities to write"},
     {"peaks", 'n', "N", "3", "peaks mode: strongest modes per column"},
-    {"partition", 0, "LEN:STEP", "12.5:2.5", "partitions mode: length and step, s (the seed's Fig. 3.71)"},
+    {"partition", 0, "LEN:STEP", "12.5:6.25", "partitions mode: length and step, s (the seed's Fig. 3.71)"},
     {"lowpass", 'l', "COL=HZ,...", NULL, "filter mode: remove components at and above HZ in the window"},
     {"taper", 0, "HZ", "0", "filter mode: raised-cosine transition below the cut-off, Hz wide"},
     {"bias-to", 0, "COL=VALUE,...", NULL, "filter mode: correct COL so that its mean becomes VALUE"},
