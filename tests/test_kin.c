@@ -216,12 +216,14 @@ static void test_touchdown(void)
     CHECK_INT(imd_kin_until_touchdown(&c, t, 408), 408); /* the memory filled before the landing */
 }
 
-/* gamma (the axis's azimuth in IXY) and gamma_printed (Eqn 2.29 as printed) at fixed angles:
- * no rates, so the initial angles stand at the first row */
-static imd_kin_state fixed_angles(double phi_deg, double theta_deg, double psi_deg)
+/* The first output row for constant rates p, q (r = 0), a_z = -g and the initial angles and z0
+ * given: the pendulum's initial velocity, and the angles as they start. */
+static imd_kin_state first_row(double p, double q, double phi_deg, double theta_deg,
+                               double psi_deg, double z0)
 {
-    double t[3] = {0, 0.1, 0.2}, zero[3] = {0}, az[3] = {-9.8125, -9.8125, -9.8125};
-    double *x[IMD_KIN_NCH] = {zero, zero, zero, zero, zero, az, NULL};
+    double t[3] = {0, 0.1, 0.2}, ps[3] = {p, p, p}, qs[3] = {q, q, q}, zero[3] = {0},
+           az[3] = {-9.8125, -9.8125, -9.8125};
+    double *x[IMD_KIN_NCH] = {ps, qs, zero, zero, zero, az, NULL};
     imd_kin_signals sig;
     imd_kin_signals_init(&sig, 3, t, x, NULL);
     imd_motion m = {0};
@@ -229,12 +231,20 @@ static imd_kin_state fixed_angles(double phi_deg, double theta_deg, double psi_d
     imd_kin_config c = config_for(&m, pos);
     const double deg = M_PI / 180;
     c.phi0 = phi_deg * deg, c.theta0 = theta_deg * deg, c.psi0 = psi_deg * deg;
+    c.z0 = z0;
     imd_kin_result res;
     rows r = {0};
     imd_kin_run(&c, &sig, keep, &r, &res, NULL);
     imd_kin_signals_free(&sig);
     CHECK(r.n >= 1);
     return r.s[0];
+}
+
+/* gamma (the axis's azimuth in IXY) and gamma_printed (Eqn 2.29 as printed) at fixed angles:
+ * no rates, so the initial angles stand at the first row */
+static imd_kin_state fixed_angles(double phi_deg, double theta_deg, double psi_deg)
+{
+    return first_row(0, 0, phi_deg, theta_deg, psi_deg, 0);
 }
 
 static void test_gamma(void)
@@ -261,23 +271,10 @@ static void test_gamma(void)
 static void test_pendulum_ic(void)
 {
     /* C2.8: V_O(0) = w(0) x (0, 0, z0): p = 0.1, q = -0.2 rad/s, z0 = 4 m: u = -0.8, v = -0.4 */
-    double t[3] = {0, 0.1, 0.2}, p[3] = {0.1, 0.1, 0.1}, q[3] = {-0.2, -0.2, -0.2}, zero[3] = {0},
-           az[3] = {-9.8125, -9.8125, -9.8125};
-    double *x[IMD_KIN_NCH] = {p, q, zero, zero, zero, az, NULL};
-    imd_kin_signals sig;
-    imd_kin_signals_init(&sig, 3, t, x, NULL);
-    imd_motion m = {0};
-    const double pos[3][3] = {{0}};
-    imd_kin_config c = config_for(&m, pos);
-    c.z0 = 4;
-    imd_kin_result res;
-    rows r = {0};
-    imd_kin_run(&c, &sig, keep, &r, &res, NULL);
-    CHECK(r.n >= 1);
-    CHECK_NEAR(r.s[0].u, -0.2 * 4, 1e-12);
-    CHECK_NEAR(r.s[0].v, -0.1 * 4, 1e-12);
-    CHECK_NEAR(r.s[0].w, 0, 0);
-    imd_kin_signals_free(&sig);
+    imd_kin_state s = first_row(0.1, -0.2, 0, 0, 0, 4);
+    CHECK_NEAR(s.u, -0.2 * 4, 1e-12);
+    CHECK_NEAR(s.v, -0.1 * 4, 1e-12);
+    CHECK_NEAR(s.w, 0, 0);
 }
 
 static void test_theta_ninety(void)
