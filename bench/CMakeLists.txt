@@ -1,7 +1,7 @@
 # Benchmarks: programs that measure and print one table (docs/performance.md):
 #   cmake --build build --target bench
 # Each program also runs alone and prints the table's header first.
-foreach(b decode calib fftspec kin pipeline)
+foreach(b decode calib fftspec kin pipeline sim)
   add_executable(bench_${b} bench_${b}.c)
   target_link_libraries(bench_${b} PRIVATE imudrop)
 endforeach()
@@ -13,6 +13,7 @@ add_custom_target(bench
   COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_kin> $<TARGET_FILE:kin> ${PROJECT_SOURCE_DIR}/drops/demo/demo.ini ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
-  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline decode calib fftspec kin
+  COMMAND ${quiet} $<TARGET_FILE:bench_sim> $<TARGET_FILE:sim> ${PROJECT_SOURCE_DIR}/drops/models/baseline.ini
+  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim decode calib fftspec kin sim
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")

@@ -17,6 +17,10 @@ add_library(imudrop STATIC
   imd_motion.c
   imd_synth.c
   imd_calib.c
+  imd_axes.c
+  imd_model.c
+  imd_sim.c
+  imd_peaks.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})
 target_link_libraries(imudrop PUBLIC ${CSV_LIBRARY} PkgConfig::INIH PkgConfig::GSL PkgConfig::FFTW3 m)
