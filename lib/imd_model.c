@@ -94,13 +94,13 @@ imd_status imd_canopy_read(imd_canopy_table *t, const char *path, imd_err *err)
                 goto done;
             }
         }
+        t->alpha[t->n] *= M_PI / 180;
         if (t->n && !(t->alpha[t->n] > t->alpha[t->n - 1])) {
             s = imd_err_set(err, IMD_EINPUT, in.name, in.row_line,
-                            "alpha_deg %g does not follow %g: it must increase", t->alpha[t->n],
-                            t->alpha[t->n - 1]);
+                            "alpha_deg %g does not follow %g: it must increase",
+                            t->alpha[t->n] * 180 / M_PI, t->alpha[t->n - 1] * 180 / M_PI);
             goto done;
         }
-        t->alpha[t->n] *= M_PI / 180;
         t->n++;
     }
     if (r < 0) {
@@ -328,11 +328,10 @@ static imd_status parse(reader *r, const char *path, const char *what, imd_err *
     int rc = imd_ini_parse(path, handle, r, &r->line);
     if (rc < 0)
         return imd_err_set(err, IMD_EIO, path, 0, "cannot open %s: %s", what, strerror(errno));
-    if (r->failed)
-        return err->status;
-    if (rc > 0)
+    /* inih reads on past a line it cannot parse: the first fault is the one to name */
+    if (rc > 0 && (!r->failed || rc < err->line))
         return imd_err_set(err, IMD_EINPUT, path, rc, "not a [section] or key = value line");
-    return IMD_OK;
+    return r->failed ? err->status : IMD_OK;
 }
 
 static imd_status require(const reader *r, int g, const char *path, const char *what,

@@ -64,7 +64,7 @@ typedef struct imd_model {
     double lp;                /* Eqn 2.13 */
     imd_moment_mode moment;
     imd_alpha_def alpha_def;
-    double g, rho, wind[3];   /* m/s^2, kg/m^3, m/s in IXYZ (V - V_wind in the loads) */
+    double g, rho, wind[3];   /* m/s^2, kg/m^3, m/s in IXYZ: a steady wind carries the motion */
     double t_end, step, rtol, atol;
     int euler;                /* 1: integrate Eqn 2.21; 0: a unit quaternion */
     char *table_path;

@@ -41,22 +41,29 @@ imd_status imd_sim_initial(const imd_model *m, const imd_sim_ic *ic, double *y, 
         imd_axes_quat(e, y);
         a = 4;
     }
-    /* the point moves at V_O + w x (0, 0, z) = (u + q z, v - p z, w) (Eqn 2.27) */
-    y[a + 0] = ic->u - ic->q * z;
-    y[a + 1] = ic->v + ic->p * z;
-    y[a + 2] = ic->w;
+    /* the point moves at V_O + w x (0, 0, z) = (u + q z, v - p z, w) (Eqn 2.27) over the
+     * ground; the state holds O's velocity through the air, which a steady wind moves */
+    double L[3][3], wind[3];
+    imd_axes_lio(e[0], e[1], e[2], L);
+    imd_axes_to_body(L, m->wind, wind);
+    y[a + 0] = ic->u - ic->q * z - wind[0];
+    y[a + 1] = ic->v + ic->p * z - wind[1];
+    y[a + 2] = ic->w - wind[2];
     y[a + 3] = ic->p, y[a + 4] = ic->q, y[a + 5] = ic->r;
     y[a + 6] = ic->X, y[a + 7] = ic->Y, y[a + 8] = ic->Z;
     return IMD_OK;
 }
 
-/* The airspeed of the point z of the axis in body axes: V_O + w x (0, 0, z) - V_wind. */
-static void air(const double nu[6], double z, const double wind[3], double a[3])
+/* The velocity of the point z of the axis in body axes, V_O + w x (0, 0, z) (Eqn
+ * 2.27), plus `add` (the wind, for the velocity over the ground). */
+static void at_point(const double nu[6], double z, const double add[3], double a[3])
 {
-    a[0] = nu[0] + nu[4] * z - wind[0];
-    a[1] = nu[1] - nu[3] * z - wind[1];
-    a[2] = nu[2] - wind[2];
+    a[0] = nu[0] + nu[4] * z + add[0];
+    a[1] = nu[1] - nu[3] * z + add[1];
+    a[2] = nu[2] + add[2];
 }
+
+static const double still[3] = {0, 0, 0};
 
 static void loads_of(const imd_model *m, double L[3][3], const double nu[6],
                      imd_sim_loads *ld)
@@ -72,12 +79,11 @@ static void loads_of(const imd_model *m, double L[3][3], const double nu[6],
     ld->beyond_table = 0;
     if (m->aero_off)
         return;
-    double wind[3], c[3], s[3];
-    imd_axes_to_body(L, m->wind, wind);
+    double c[3], s[3];
 
     /* the canopy (Eqns 2.7-2.9): N along the cross-flow of its own airspeed, T against the
      * axis (docs/sim.md gives the signs and the seed's evidence for them) */
-    air(nu, m->z_cp, wind, c);
+    at_point(nu, m->z_cp, still, c);
     double cross = hypot(c[0], c[1]), V = sqrt(cross * cross + c[2] * c[2]);
     double alpha = m->alpha_def == IMD_ALPHA_PRINTED && V > 0 ? atan(cross / V) /* Eqn 2.8 */
                                                               : atan2(cross, c[2]);
@@ -101,7 +107,7 @@ static void loads_of(const imd_model *m, double L[3][3], const double nu[6],
     Mc[1] += Lp * nu[4];
 
     /* the store (2.15-2.17): drag against its own airspeed, acting at its centre S */
-    air(nu, m->z_S, wind, s);
+    at_point(nu, m->z_S, still, s);
     double cross_s = hypot(s[0], s[1]), kn = m->C_Ns * m->rho * m->d_s * m->l_s / 2,
            kt = m->C_Ts * M_PI * m->rho * m->d_s * m->d_s / 8;
     double Fs[3] = {-kn * s[0] * cross_s, -kn * s[1] * cross_s, -kt * s[2] * fabs(s[2])};
@@ -147,9 +153,12 @@ int imd_sim_derivs(const imd_model *m, double z_P, const double *y, double *dy,
     nd[3] = (mu * c2 + K1 * c1) / det;
     nd[2] = (F[2] + mu * (u * q - v * p) + K1 * (p * p + q * q)) / mw;
     nd[5] = M[2] / Iz; /* Izz r' = N - (Iyy - Ixx) p q, and Iyy = Ixx: axisymmetric */
-    /* the trajectory of P: V_P = V_O + w x r_PO to inertial axes (2.27, 2.23) */
+    /* the trajectory of P: V_P = V_O + w x r_PO to inertial axes (2.27, 2.23), carried by
+     * the wind */
     double VP[3] = {u + q * z_P, v - p * z_P, w};
     imd_axes_to_inertial(L, VP, nd + 6);
+    for (int i = 0; i < 3; i++)
+        nd[6 + i] += m->wind[i];
     return 0;
 }
 
@@ -168,19 +177,21 @@ void imd_sim_row(const imd_model *m, double z_P, double t, const double *y, imd_
         imd_axes_euler(L, e);
     s->phi = e[0], s->theta = e[1], s->psi = e[2];
     s->p = nu[3], s->q = nu[4], s->r = nu[5];
-    /* kin's O is the IMU's virtual origin; its motion over the ground, as kin's */
-    s->u = nu[0] + s->q * m->z_imu, s->v = nu[1] - s->p * m->z_imu, s->w = nu[2];
-    s->X = y[a + 6], s->Y = y[a + 7], s->Z = y[a + 8];
-    s->uP = nu[0] + s->q * z_P, s->vP = nu[1] - s->p * z_P, s->wP = nu[2];
-    /* the airspeeds (relative to the wind): at the cp (2.7, 2.10, 2.11), at the nose */
-    double wind[3], c[3], n[3];
+    /* over the ground, as kin's: its O (the IMU's virtual origin) and P */
+    double wind[3], o[3], c[3], n[3];
     imd_axes_to_body(L, m->wind, wind);
-    air(nu, m->z_cp, wind, c);
+    at_point(nu, m->z_imu, wind, o);
+    s->u = o[0], s->v = o[1], s->w = o[2];
+    s->X = y[a + 6], s->Y = y[a + 7], s->Z = y[a + 8];
+    at_point(nu, z_P, wind, o);
+    s->uP = o[0], s->vP = o[1], s->wP = o[2];
+    /* through the air: at the cp (2.7, 2.10, 2.11), at the nose */
+    at_point(nu, m->z_cp, still, c);
     s->ucp = c[0], s->vcp = c[1], s->wcp = c[2];
     s->Vcp = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
     s->alpha_cp = atan2(c[0], c[2]);
     s->beta_cp = atan2(c[1], c[0]);
-    air(nu, m->z_nose, wind, n);
+    at_point(nu, m->z_nose, still, n);
     s->Vnose = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     s->alpha_r_nose = atan2(hypot(n[0], n[1]), n[2]);
     s->wN = n[2]; /* what a Pitot probe along the axis at the nose would read (Sec. 3.8.4) */

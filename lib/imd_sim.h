@@ -4,8 +4,10 @@
  * msadams through the driver, as the seed's Adams predictor-corrector.
  *
  * The state: the attitude (a unit quaternion, or the Euler angles of Eqn 2.21),
- * the body velocity (u, v, w) of O and the body rates (p, q, r), and the
- * inertial position of the point P whose motion is the output (Sec. 2.3.4). */
+ * the body velocity (u, v, w) of O through the air and the body rates (p, q, r),
+ * and the inertial position of the point P whose motion is the output (Sec.
+ * 2.3.4).  A steady wind carries the whole motion: the equations of the seed
+ * hold in the air's frame, and P's track over the ground adds the wind. */
 #ifndef IMD_SIM_H
 #define IMD_SIM_H
 

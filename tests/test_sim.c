@@ -203,6 +203,7 @@ static void test_rotated_start(void)
     imd_sim_result res;
     imd_sim_ic ic = m.ic;
     ic.phi = 0.1, ic.p = 0.02, ic.r = 0.05, ic.v = 0.4; /* three-dimensional */
+    m.rtol = m.atol = 1e-11; /* the agreement of the motions, not of two tolerances */
     if (run(&m, &ic, &R, &res))
         { fail_here(__LINE__); return; }
     double psi0 = 0.7;
@@ -280,6 +281,7 @@ static void test_attitude(void)
         { fail_here(__LINE__); return; }
     imd_sim_ic ic = m.ic;
     ic.phi = 0.15, ic.p = 0.03, ic.r = 0.1, ic.v = 0.5;
+    m.rtol = m.atol = 1e-11;
     imd_sim_result a, b;
     if (run(&m, &ic, &R, &a))
         { fail_here(__LINE__); return; }
@@ -379,6 +381,86 @@ static void test_axes(void)
     CHECK_NEAR(qd[1], 0.4 * cos(0.1), 1e-15);
 }
 
+/* The seed's runs of each table with the [A] couple (Sec. 2.4.4.1, L924-926): with
+ * Ayres' tables the frequency falls and the limit cycle grows with porosity, to
+ * 26 deg at 4 %; Heinrich & Haak's 1 % and 4.2 % flexible sets oscillate
+ * symmetrically at about 21 and 12 deg. */
+static void test_tables(void)
+{
+    static const struct { const char *table; double amplitude; } runs[] = {
+        {"ayres-0", 19}, {"ayres-2", NAN}, {"ayres-4", 26}, {"hh-1.0-flex", 21}, {"hh-4.2-flex", 12}};
+    double f_prev = INFINITY, a_prev = 0;
+    for (size_t i = 0; i < sizeof runs / sizeof runs[0]; i++) {
+        imd_model m;
+        imd_err err = {0};
+        char set[128];
+        if (load(&m)) {
+            fail_here(__LINE__);
+            return;
+        }
+        snprintf(set, sizeof set, "canopy.table=../../calib/canopy/%s.csv", runs[i].table);
+        imd_sim_result res;
+        imd_peaks pk;
+        if (imd_model_set(&m, set, &err) || run(&m, &m.ic, &R, &res) || res.stopped) {
+            fail_here(__LINE__);
+            imd_model_free(&m);
+            return;
+        }
+        theta_peaks(&R, &pk);
+        printf("%-12s %.4f Hz, damping %.4f, last peak %.2f deg\n", runs[i].table,
+               pk.mean_frequency, pk.mean_damping, pk.last_amplitude);
+        if (!isnan(runs[i].amplitude))
+            CHECK_NEAR(pk.last_amplitude, runs[i].amplitude, 1.5);
+        if (runs[i].table[0] == 'a') { /* Ayres: by porosity */
+            CHECK(pk.mean_frequency < f_prev);
+            CHECK(pk.last_amplitude > a_prev);
+            f_prev = pk.mean_frequency, a_prev = pk.last_amplitude;
+        }
+        imd_peaks_free(&pk);
+        imd_model_free(&m);
+    }
+}
+
+/* A steady wind moves the whole motion with it (V - V_wind in the loads): a start
+ * with the wind's velocity added flies the still-air flight, carried by the wind. */
+static void test_wind(void)
+{
+    imd_model m;
+    if (load(&m)) {
+        fail_here(__LINE__);
+        return;
+    }
+    m.rtol = m.atol = 1e-11;
+    imd_sim_ic ic = m.ic;
+    ic.phi = 0.1, ic.p = 0.02, ic.v = 0.4;
+    imd_sim_result res;
+    if (run(&m, &ic, &R, &res) || R.n != 401) {
+        fail_here(__LINE__);
+        return;
+    }
+    double W[3] = {3, -1, 0.5}, L[3][3], Wb[3];
+    memcpy(m.wind, W, sizeof W);
+    imd_axes_lio(ic.phi, ic.theta, ic.psi, L);
+    imd_axes_to_body(L, W, Wb);
+    ic.u += Wb[0], ic.v += Wb[1], ic.w += Wb[2];
+    if (run(&m, &ic, &R2, &res) || R2.n != 401) {
+        fail_here(__LINE__);
+        return;
+    }
+    double worst = 0;
+    for (long i = 0; i < R.n; i++) {
+        const imd_kin_state *a = &R.s[i], *b = &R2.s[i];
+        double d[] = {b->X - W[0] * b->t - a->X, b->Y - W[1] * b->t - a->Y,
+                      b->Z - W[2] * b->t - a->Z, b->theta - a->theta, b->phi - a->phi,
+                      b->Vcp - a->Vcp, b->alpha_cp - a->alpha_cp};
+        for (size_t k = 0; k < sizeof d / sizeof d[0]; k++)
+            worst = fmax(worst, fabs(d[k]));
+    }
+    printf("in a wind of (3, -1, 0.5) m/s: the still-air flight, carried, to %.2g\n", worst);
+    CHECK(worst <= 1e-6);
+    imd_model_free(&m);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -393,5 +475,7 @@ int main(void)
     test_accuracy();
     test_attitude();
     test_beyond_table();
+    test_tables();
+    test_wind();
     return TEST_REPORT();
 }

@@ -1,0 +1,52 @@
+#!/bin/sh
+# sim and peaks cases: run by run.sh (in the source tree, the tools on PATH).
+#   sim_checks.sh edit SED_EXPR [SIM_OPTION]...  sim on the baseline model edited by SED_EXPR
+#   sim_checks.sh CASE
+set -u
+w=$IMD_WORK
+base=drops/models/baseline.ini
+rows() { grep -v '^#' | tail -n +2; }
+# the model in the scratch folder: its table named from the source tree
+edited() { sed -e "s|^table = [^;]*|table = $PWD/calib/canopy/ayres-0.csv |" -e "$1" "$base" > "$w/m.ini"; }
+meta() { sed -n "s/^#@ $1 //p" "$2"; } # KEY FILE
+case $1 in
+edit)
+  edited "$2"; shift 2
+  exec sim -m "$w/m.ini" "$@" ;;
+baseline) # the seed's baseline through the tools: 0.184 Hz within 2 %, the last peak 18.5-21 deg
+  sim -q -m $base > "$w/sim"; s1=$?
+  peaks -q -c theta_deg "$w/sim" > "$w/pk"; s2=$?
+  n=$(rows < "$w/sim" | wc -l)
+  f=$(meta peaks.theta_deg.mean_frequency_Hz "$w/pk")
+  a=$(meta peaks.theta_deg.last_amplitude "$w/pk")
+  z=$(meta peaks.theta_deg.mean_damping_ratio "$w/pk")
+  [ $s1 = 0 ] && [ $s2 = 0 ] && [ "$n" = 401 ] || { echo "sim $s1, peaks $s2, $n rows"; exit 1; }
+  awk -v f="$f" -v a="$a" -v z="$z" 'BEGIN {
+    if (f / 0.184 > 0.98 && f / 0.184 < 1.02 && a >= 18.5 && a <= 21 && z >= 0.004 && z <= 0.010)
+      print "baseline: " f " Hz, last peak " a " deg, damping " z
+    else print "off: " f " Hz, " a " deg, " z }' ;;
+ic) # kin's --ic file is what sim starts from: its state comes back as the first row
+  cat > "$w/ic.ini" <<IC
+; imudrop initial conditions for the simulator (docs/kin.md), from kin 0.1.0
+[initial_conditions]
+t_s = 8
+point_z_m = -1
+phi_deg = 2
+theta_deg = 12
+psi_deg = -30
+u_m_s = 0.5
+v_m_s = -0.25
+w_m_s = 5.5
+p_rad_s = 0.01
+q_rad_s = -0.05
+r_rad_s = 0.02
+X_m = 1.5
+Y_m = -2
+Z_m = 40
+IC
+  sim -q -m $base --ic "$w/ic.ini" --until 9 > "$w/sim" || exit 1
+  rows < "$w/sim" | head -n 1 | awk -F, '{ printf "%s %.12g %.12g %.12g %.12g %.12g %.12g %.12g %.12g\n",
+    $1, $2, $3, $4, $14, $15, $16, $11, $13 }'
+  rows < "$w/sim" | tail -n 1 | cut -d, -f1 ;;
+*) echo "sim_checks.sh: no case $1"; exit 2 ;;
+esac
