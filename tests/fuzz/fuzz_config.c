@@ -1,10 +1,13 @@
 /* The configuration readers: any bytes as a layout file, as a calibration
  * set (whose table and curve paths then lead nowhere), as a drop's
- * reduction configuration and as a synthetic drop's configuration. */
+ * reduction configuration, as a synthetic drop's configuration, as a model
+ * configuration (its table path leads nowhere, or to the file itself) and as
+ * kin's initial conditions. */
 #include "fuzz.h"
 #include "imd_calib.h"
 #include "imd_kin.h"
 #include "imd_layout.h"
+#include "imd_model.h"
 #include "imd_synth.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -22,6 +25,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     imd_kin_config_read(&kin, path, &err);
     imd_synth_config syn;
     imd_synth_config_read(&syn, path, &err);
+    imd_model model;
+    if (imd_model_read(&model, path, &err) == IMD_OK)
+        imd_model_free(&model);
+    imd_sim_ic ic;
+    imd_sim_ic_read(&ic, path, &err);
     remove(path);
     return 0;
 }

@@ -1,5 +1,7 @@
-/* The CSV stream reader: any bytes, every row, every cell as a number. */
+/* The CSV stream reader: any bytes, every row, every cell as a number; the same
+ * bytes as a canopy coefficient table. */
 #include "fuzz.h"
+#include "imd_model.h"
 #include "imd_stream.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -20,5 +22,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         imd_in_close(&in);
     }
     fclose(fp);
+    const char *path = fuzz_file(data, size, ".csv");
+    if (path) {
+        imd_canopy_table table;
+        if (imd_canopy_read(&table, path, &err) == IMD_OK)
+            imd_canopy_free(&table);
+        remove(path);
+    }
     return 0;
 }
