@@ -16,13 +16,17 @@
 
 void imd_canopy_free(imd_canopy_table *t)
 {
-    free(t->name);
-    free(t->path);
-    free(t->alpha);
-    free(t->cn);
-    free(t->ct);
-    free(t->cm);
-    memset(t, 0, sizeof *t);
+    char **text[] = {&t->name, &t->path};
+    double **column[] = {&t->alpha, &t->cn, &t->ct, &t->cm};
+    for (size_t i = 0; i < 2; i++) {
+        free(*text[i]);
+        *text[i] = NULL;
+    }
+    for (size_t i = 0; i < 4; i++) {
+        free(*column[i]);
+        *column[i] = NULL;
+    }
+    t->n = 0;
 }
 
 static char *dup_text(const char *s)

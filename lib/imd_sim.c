@@ -124,16 +124,16 @@ int imd_sim_derivs(const imd_model *m, double z_P, const double *y, double *dy,
     int a = attitude(m, y, L);
     const double *nu = y + a;
     double u = nu[0], v = nu[1], w = nu[2], p = nu[3], q = nu[4], r = nu[5];
+    imd_sim_loads ld;
+    loads_of(m, L, nu, &ld);
+    if (loads)
+        *loads = ld;
     if (m->euler) {
         if (imd_axes_euler_rates(y, nu + 3, dy) != 0)
             return -1;
     } else {
         imd_axes_quat_rates(y, nu + 3, dy);
     }
-    imd_sim_loads ld;
-    loads_of(m, L, nu, &ld);
-    if (loads)
-        *loads = ld;
     const double *F = ld.F, *M = ld.M;
     /* B1.22/B1.23 with A15 = 0, solved for the accelerations: (u', q') and (v', p') in
      * 2x2 blocks, w' and r' alone.  The [A] couples (A33 - A11)(v w, -u w) stay unless the
@@ -240,7 +240,7 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
                        imd_sim_result *res, imd_err *err)
 {
     memset(res, 0, sizeof *res);
-    double y[IMD_SIM_MAXDIM];
+    double y[IMD_SIM_MAXDIM] = {0};
     ode_ctx x = {m, 0};
     imd_status status = imd_sim_initial(m, ic, y, &x.z_P, err);
     if (status)
@@ -274,7 +274,7 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
                 break;
             }
         }
-        imd_sim_loads ld;
+        imd_sim_loads ld = {0};
         double dy[IMD_SIM_MAXDIM];
         imd_sim_derivs(m, x.z_P, y, dy, &ld);
         if (ld.beyond_table) { /* checked at the rows: the tables end at 90 deg */

@@ -69,7 +69,7 @@ enum { NCOLS = sizeof names / sizeof names[0] };
 
 /* One row is held back, so that the last can be flagged when the run stops early. */
 typedef struct sink {
-    imd_out *out[2]; /* the stream, and a copy for the pictures */
+    imd_out *out, *copy; /* the stream, and a copy for the pictures (or NULL) */
     imd_kin_state held;
     int have;
 } sink;
@@ -91,10 +91,10 @@ static int release(sink *k, const char *flags)
 {
     if (!k->have)
         return 0;
-    for (int i = 0; i < 2; i++)
-        if (k->out[i])
-            write_one(k->out[i], &k->held, flags);
-    return k->out[0]->failed;
+    write_one(k->out, &k->held, flags);
+    if (k->copy)
+        write_one(k->copy, &k->held, flags);
+    return k->out->failed;
 }
 
 static int take_row(const imd_kin_state *s, void *user)
@@ -220,12 +220,12 @@ int main(int argc, char **argv)
     imd_out_history(&out, doc.name, doc.version, args.history, summary);
     write_meta(&out, &model, ic_path ? ic_path : model.path);
     imd_out_header(&out, names, NCOLS);
-    sink k = {.out = {&out, NULL}};
+    sink k = {.out = &out};
     if (imd_arg_given(&doc, &args, "plot")) {
         if (imd_tmp_stream_open(copy_path, &copy_fp, &copy, &err))
             goto fail;
         imd_out_header(&copy, names, NCOLS);
-        k.out[1] = &copy;
+        k.copy = &copy;
     }
     imd_status run = imd_sim_run(&model, &model.ic, take_row, &k, &res, &err);
     if (!run && release(&k, res.stopped ? "sim:S" : ""))
