@@ -31,6 +31,7 @@ typedef struct imd_tool_doc {
     const char *examples;    /* one "$ command" or comment per line */
     const char *see_also;
     const char *operand; /* noun of the one optional operand ("listing"); NULL: none taken */
+    int operands;        /* 2 or more: exactly that many operands, each an `operand` */
     const imd_opt *opts;
     int nopts;
 } imd_tool_doc;

@@ -26,7 +26,12 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
         imd_man_write(stdout, doc);
         return IMD_EXIT_OK;
     }
-    int most = doc->operand ? 1 : 0;
+    if (doc->operands > 1 && args->noperands != doc->operands) {
+        fprintf(stderr, "%s: %d %ss wanted, %d given (try '%s --help')\n", doc->name,
+                doc->operands, doc->operand, args->noperands, doc->name);
+        return IMD_EXIT_USAGE;
+    }
+    int most = doc->operands > 1 ? doc->operands : doc->operand ? 1 : 0;
     if (args->noperands > most) {
         if (most)
             fprintf(stderr, "%s: one %s at most, %d given (try '%s --help')\n", doc->name,
