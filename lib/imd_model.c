@@ -199,6 +199,7 @@ static const key model_keys[] = {
     {"run", "rtol", NUM, M(rtol), REQ | POS, 1, NULL},
     {"run", "atol", NUM, M(atol), REQ | POS, 1, NULL},
     {"run", "attitude", WORD, M(euler), 0, 0, "quaternion euler"},
+    {"run", "integrator", WORD, M(integrator), 0, 0, "rkck msadams rk8pd"},
 };
 /* kin's --ic file (docs/kin.md), and a model file's own [initial_conditions] */
 static const key ic_keys[] = {

@@ -36,6 +36,10 @@ typedef enum imd_moment_mode {
     IMD_MOMENT_BOTH      /* both: the double count the seed shows (L930-934) */
 } imd_moment_mode;
 
+/* GSL odeiv2 steppers: Cash-Karp Runge-Kutta (4, 5), the seed's kind of variable-order
+ * Adams, Prince-Dormand (8, 9) */
+enum { IMD_SIM_RKCK, IMD_SIM_MSADAMS, IMD_SIM_RK8PD };
+
 typedef enum imd_alpha_def {
     IMD_ALPHA_ATAN2,     /* atan2(sqrt(u^2 + v^2), w): the angle of attack at the cp */
     IMD_ALPHA_PRINTED    /* Eqn 2.8 as printed: atan(sqrt(u^2 + v^2) / V_rcp) */
@@ -67,6 +71,7 @@ typedef struct imd_model {
     double g, rho, wind[3];   /* m/s^2, kg/m^3, m/s in IXYZ: a steady wind carries the motion */
     double t_end, step, rtol, atol;
     int euler;                /* 1: integrate Eqn 2.21; 0: a unit quaternion */
+    int integrator;           /* IMD_SIM_RKCK, IMD_SIM_MSADAMS or IMD_SIM_RK8PD */
     char *table_path;
     imd_canopy_table table;
     imd_sim_ic ic;            /* the model file's [initial_conditions], when have_ic */

@@ -251,7 +251,9 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
                            m->t_end, ic->t);
     int dim = imd_sim_dim(m);
     gsl_odeiv2_system sys = {ode_rhs, NULL, (size_t)dim, &x};
-    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_msadams,
+    const gsl_odeiv2_step_type *stepper[] = {gsl_odeiv2_step_rkck, gsl_odeiv2_step_msadams,
+                                              gsl_odeiv2_step_rk8pd};
+    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, stepper[m->integrator],
                                                          fmin(m->step, 1e-3), m->atol, m->rtol);
     if (!d)
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");

@@ -1,7 +1,9 @@
 /* imd_sim: the seed's six-degree-of-freedom parachute model (Sec. 2, App. B1),
  * a single rigid axisymmetric body of canopy, lines and store with the added
  * masses of the centralised equations B1.22/B1.23, integrated by GSL odeiv2
- * msadams through the driver, as the seed's Adams predictor-corrector.
+ * through the driver: Cash-Karp Runge-Kutta by default, the quickest to the
+ * seed's accuracy on these loads (docs/sim.md), or msadams, the seed's kind of
+ * Adams predictor-corrector.
  *
  * The state: the attitude (a unit quaternion, or the Euler angles of Eqn 2.21),
  * the body velocity (u, v, w) of O through the air and the body rates (p, q, r),

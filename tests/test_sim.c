@@ -269,6 +269,16 @@ static void test_accuracy(void)
     double e = worst_relative(a.y_end, b.y_end, imd_sim_dim(&m));
     printf("at 40 s, tolerances 1e-9 against 1e-12: %.2g relative\n", e);
     CHECK(e <= 1e-6);
+    /* the other steppers fly the same flight: the seed's kind of Adams, Prince-Dormand */
+    m.rtol *= 1000, m.atol *= 1000;
+    for (int k = IMD_SIM_MSADAMS; k <= IMD_SIM_RK8PD; k++) {
+        m.integrator = k;
+        if (run(&m, &m.ic, &R, &a))
+            fail_here(__LINE__);
+        e = worst_relative(a.y_end, b.y_end, imd_sim_dim(&m));
+        printf("  %s at 1e-9 against Cash-Karp at 1e-12: %.2g\n", k == IMD_SIM_MSADAMS ? "msadams" : "rk8pd", e);
+        CHECK(e <= 1e-6);
+    }
     imd_model_free(&m);
 }
 
