@@ -295,6 +295,12 @@ imd_cli(sim_until_before 3 --one-line --stderr "does not lie after the initial c
 imd_cli(sim_full 4 --one-line --stderr "write failed" -- sh -c "sim -m drops/models/baseline.ini > /dev/full")
 imd_cli(sim_help 0 --stdout-has "Usage: sim --model FILE [--ic FILE] [OPTION]..." -- sim --help)
 imd_cli(sim_man 0 --stdout-has ".SH EXIT STATUS" -- sim --man)
+# the four drops the seed simulated (Sec. 4.3): they fly to Table 4.1's instant, and their
+# models put the cp and the nose where the drops' reduction configurations do
+foreach(d 02 10 25 29)
+  imd_cli(sim_drop${d} 0 --stdout-has "#@ sim.model drop ${d}" -- sim -q -m drops/models/drop${d}.ini --until 9)
+  imd_cli(sim_drop${d}_geometry 0 --stdout-has "same points" -- ${SIM} geometry ${d})
+endforeach()
 # a bad model: exit 3, one line naming the file, the line and the cause
 set(SIMBAD_unknown_key "s/^K11 = /K12 = /" ":35: [added_mass] K12: unknown section or key")
 set(SIMBAD_unknown_section "s/^\\[points\\]/[pointz]/" ":32: [pointz] imu_z_m: unknown section or key")

@@ -48,5 +48,16 @@ IC
   rows < "$w/sim" | head -n 1 | awk -F, '{ printf "%s %.12g %.12g %.12g %.12g %.12g %.12g %.12g %.12g\n",
     $1, $2, $3, $4, $14, $15, $16, $11, $13 }'
   rows < "$w/sim" | tail -n 1 | cut -d, -f1 ;;
+geometry) # a drop's model and its reduction configuration put the cp and the nose at one place
+  d=$2
+  key() { sed -n "/^\[$2\]/,/^\[/s/^$3 *= *\([^ ;]*\).*/\1/p" "$1"; } # FILE SECTION KEY
+  imu=$(key drops/models/drop$d.ini points imu_z_m) cp=$(key drops/models/drop$d.ini canopy cp_z_m)
+  nose=$(key drops/models/drop$d.ini store nose_z_m)
+  kcp=$(key drops/drop$d.ini points cp_z_m) knose=$(key drops/drop$d.ini points nose_z_m)
+  [ -n "$imu" ] && [ -n "$kcp" ] && [ -n "$knose" ] || { echo "keys not found"; exit 1; }
+  awk -v imu="$imu" -v cp="$cp" -v nose="$nose" -v kcp="$kcp" -v knose="$knose" 'BEGIN {
+    d1 = cp - imu - kcp; d2 = nose - imu - knose
+    if (d1 < 0) d1 = -d1; if (d2 < 0) d2 = -d2
+    if (d1 <= 0.01 && d2 <= 0.01) print "same points"; else print "cp off by " d1 ", nose by " d2 }' ;;
 *) echo "sim_checks.sh: no case $1"; exit 2 ;;
 esac
