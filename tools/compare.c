@@ -40,9 +40,9 @@ static const imd_tool_doc doc = {
         "Either stream may be kin's or sim's (two simulations compare as well); anything else, "
         "a missing column, or no common window of two samples is refused.",
     .exit_status = "0 done\n" IMD_EXIT_STATUS_COMMON,
-    .examples = "$ kin --drop drops/demo/demo.ini --ic ic.ini calibrated.csv > kin.csv\n"
-                "$ sim --model drops/models/demo.ini --ic ic.ini > sim.csv\n"
-                "$ compare --plot out/demo kin.csv sim.csv > compare.csv",
+    .examples = "$ decode drops/demo/demo.lst | calib | kin --drop drops/demo/demo.ini --ic ic.ini > kin.csv\n"
+                "$ sim --model drops/models/drop02.ini --ic ic.ini > sim.csv\n"
+                "$ compare --plot demo kin.csv sim.csv > compare.csv",
     .see_also = "kin(1), sim(1), peaks(1), docs/compare.md",
     .operand = "stream",
     .operands = 2,

@@ -40,7 +40,8 @@ static const imd_tool_doc doc = {
                    "1 fewer than four peaks: no period or damping can be had (the peaks are "
                    "written, the means are not)\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ sim --model drops/models/baseline.ini | peaks -c theta_deg\n"
-                "$ peaks -c phi_deg --band 1 --t0 8 kinematics.csv",
+                "$ decode drops/demo/demo.lst | calib | kin --drop drops/demo/demo.ini > kin.csv\n"
+                "$ peaks -c phi_deg --about mean --band 1 --t0 8 kin.csv",
     .see_also = "sim(1), kin(1), compare(1), docs/peaks.md",
     .operand = "stream",
     .opts = options,

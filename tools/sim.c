@@ -51,9 +51,9 @@ static const imd_tool_doc doc = {
                    "1 the run stopped early (the last row is flagged sim:S; the reason on "
                    "standard error)\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ sim --model drops/models/baseline.ini > baseline.csv\n"
-                "$ kin --drop drops/demo/demo.ini --ic ic.ini calibrated.csv > kin.csv\n"
-                "$ sim --model drops/models/drop02.ini --ic ic.ini > sim.csv\n"
-                "$ sim -m drops/models/baseline.ini --set added_mass.K33=0.5 | peaks -c theta_deg",
+                "$ sim -m drops/models/baseline.ini --set added_mass.K33=0.5 | peaks -c theta_deg\n"
+                "$ decode drops/demo/demo.lst | calib | kin --drop drops/demo/demo.ini --ic ic.ini > kin.csv\n"
+                "$ sim --model drops/models/drop02.ini --ic ic.ini > sim.csv",
     .see_also = "kin(1), peaks(1), compare(1), docs/sim.md",
     .operand = NULL,
     .opts = options,
