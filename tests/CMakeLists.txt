@@ -69,7 +69,7 @@ imd_cli(encode_bad_damage 2 --one-line --stderr "option '--damage'" -- encode --
 imd_cli(encode_help 0 --stdout-has "Usage: encode" -- encode --help)
 
 # Documentation examples run as tests: every page with ```console blocks.
-foreach(page decode encode formats calib fftspec kin tutorial synth sim peaks)
+foreach(page decode encode formats calib fftspec kin tutorial synth sim peaks compare)
   add_test(NAME doc_${page} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/doc_examples.sh docs/${page}.md)
   set_tests_properties(doc_${page} PROPERTIES LABELS cli ENVIRONMENT
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
