@@ -72,10 +72,11 @@ void imd_axes_to_body(double L[3][3], const double x[3], double y[3])
         y[i] = L[0][i] * x[0] + L[1][i] * x[1] + L[2][i] * x[2];
 }
 
-void imd_axes_derive(double L[3][3], const double w[3], imd_axes_derived *d)
+void imd_axes_derive(double L[3][3], const double e[3], const double w[3], imd_axes_derived *d)
 {
     d->attitude = acos(fmax(-1, fmin(1, L[2][2]))); /* 2.28 */
     d->gamma = atan2(L[1][2], L[0][2]);             /* 2.29: the axis in IXY (docs/kin.md) */
+    d->gamma_printed = atan(-sin(e[0]) * cos(e[1]) / sin(e[1])); /* 2.29 as printed */
     imd_axes_to_inertial(L, w, d->omega_I);         /* 2.30 */
     d->omega_XY = hypot(d->omega_I[0], d->omega_I[1]); /* 2.32 */
     d->delta = atan2(d->omega_I[1], d->omega_I[0]);    /* 2.33 */

@@ -27,16 +27,18 @@ void imd_axes_quat_lio(const double q[4], double L[3][3]);
 /* q' = q (x) (0, p, q, r) / 2, the attitude's rate in body rates. */
 void imd_axes_quat_rates(const double q[4], const double w[3], double qdot[4]);
 
-/* What the seed derives from the attitude and the rates for output. */
+/* What the seed derives from the attitude (L_IO and its Euler angles e) and the
+ * rates w for output. */
 typedef struct imd_axes_derived {
     double attitude;      /* rad: the axis from the vertical (2.28) */
-    double gamma;         /* rad: the axis's azimuth in IXY (2.29, as kin writes it) */
+    double gamma;         /* rad: the axis's azimuth in IXY (2.29, as kin reads it) */
+    double gamma_printed; /* rad: 2.29 as printed, atan(-sin phi cot theta); NAN at 0/0 */
     double omega_I[3];    /* rad/s: the rates in inertial axes (2.30) */
     double omega_XY;      /* rad/s: their resultant in IXY (2.32) */
     double delta;         /* rad: its direction from IX (2.33) */
 } imd_axes_derived;
 
-void imd_axes_derive(double L[3][3], const double w[3], imd_axes_derived *d);
+void imd_axes_derive(double L[3][3], const double e[3], const double w[3], imd_axes_derived *d);
 
 /* y = L x (body to inertial) and y = L^T x (inertial to body). */
 void imd_axes_to_inertial(double L[3][3], const double x[3], double y[3]);

@@ -196,8 +196,8 @@ void imd_sim_row(const imd_model *m, double z_P, double t, const double *y, imd_
     s->alpha_r_nose = atan2(hypot(n[0], n[1]), n[2]);
     s->wN = n[2]; /* what a Pitot probe along the axis at the nose would read (Sec. 3.8.4) */
     imd_axes_derived d;
-    imd_axes_derive(L, nu + 3, &d);
-    s->attitude = d.attitude, s->gamma = d.gamma;
+    imd_axes_derive(L, e, nu + 3, &d);
+    s->attitude = d.attitude, s->gamma = d.gamma, s->gamma_printed = d.gamma_printed;
     memcpy(s->omega_I, d.omega_I, sizeof d.omega_I);
     s->omega_XY = d.omega_XY, s->delta = d.delta;
 }

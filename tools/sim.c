@@ -64,7 +64,7 @@ static const char *const names[] = {
     "t_s", "phi_deg", "theta_deg", "psi_deg", "p_rad_s", "q_rad_s", "r_rad_s", "u_O_m_s",
     "v_O_m_s", "w_O_m_s", "X_P_m", "Y_P_m", "Z_P_m", "u_P_m_s", "v_P_m_s", "w_P_m_s",
     "V_cp_m_s", "alpha_cp_deg", "beta_cp_deg", "V_nose_m_s", "alpha_r_nose_deg", "w_N_m_s",
-    "attitude_deg", "gamma_deg", "omega_X_rad_s", "omega_Y_rad_s", "omega_Z_rad_s",
+    "attitude_deg", "gamma_deg", "gamma_printed_deg", "omega_X_rad_s", "omega_Y_rad_s", "omega_Z_rad_s",
     "omega_XY_rad_s", "delta_deg", "flags"};
 enum { NCOLS = sizeof names / sizeof names[0] };
 
@@ -80,7 +80,7 @@ static void write_one(imd_out *out, const imd_kin_state *s, const char *flags)
     const double d = 180 / M_PI;
     double v[] = {s->t, s->phi * d, s->theta * d, s->psi * d, s->p, s->q, s->r, s->u, s->v, s->w,
                   s->X, s->Y, s->Z, s->uP, s->vP, s->wP, s->Vcp, s->alpha_cp * d, s->beta_cp * d,
-                  s->Vnose, s->alpha_r_nose * d, s->wN, s->attitude * d, s->gamma * d,
+                  s->Vnose, s->alpha_r_nose * d, s->wN, s->attitude * d, s->gamma * d, s->gamma_printed * d,
                   s->omega_I[0], s->omega_I[1], s->omega_I[2], s->omega_XY, s->delta * d};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
         imd_out_double(out, v[i]);
