@@ -85,7 +85,8 @@ static int handle(void *user, const char *section, const char *name, const char 
         return 1;
     }
     static const struct { const char *section, *name; int n; } keys[] = {
-        {"initial", "phi_deg", 1}, {"initial", "theta_deg", 1}, {"initial", "psi_deg", 1},
+        {"drop", "release_altitude_ft", 1}, {"initial", "phi_deg", 1},
+        {"initial", "theta_deg", 1}, {"initial", "psi_deg", 1},
         {"initial", "suspension_above_O_m", 1}, {"imu", "g_m_s2", 1},
         {"imu", "ax_position_m", 3}, {"imu", "ay_position_m", 3}, {"imu", "az_position_m", 3},
         {"pitot", "F1", 1}, {"pitot", "F2", 1},
@@ -104,7 +105,11 @@ static int handle(void *user, const char *section, const char *name, const char 
         return bad(x, section, name, "unknown key");
     if (numbers(value, v, n) != 0)
         return bad(x, section, name, n == 1 ? "not a number" : "not the numbers it needs");
-    if (IS("initial", "phi_deg")) {
+    if (IS("drop", "release_altitude_ft")) {
+        if (!(v[0] > 0))
+            return bad(x, section, name, "not a positive altitude");
+        c->release_altitude = v[0] * 0.3048; /* the international foot */
+    } else if (IS("initial", "phi_deg")) {
         c->phi0 = v[0] * deg;
         x->seen |= SEEN_PHI;
     } else if (IS("initial", "theta_deg")) {

@@ -38,6 +38,8 @@ typedef struct imd_kin_config {
     double step;                 /* s: output step */
     double t_ic;                 /* s: time of the initial conditions */
     double t_touchdown;          /* s: the record ends at touchdown (Table 3.3); 0: not given */
+    double release_altitude;     /* m: [drop] release_altitude_ft, an upper bound of the
+                                  * distance fallen (Sec. 3.8.7); 0: not given */
 } imd_kin_config;
 
 imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err);

@@ -183,6 +183,7 @@ imd_cli(kin_ic_late 2 --one-line --stderr "lies past the output's end" -- sh -c 
 imd_cli(kin_no_drop 2 --one-line --stderr "--drop FILE is required" -- kin tests/golden/calib_demo.csv)
 imd_cli(kin_bad_drop 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- kin --drop tests/data/bad-layout.ini tests/golden/calib_demo.csv)
 imd_cli(kin_missing_drop 4 --one-line --stderr "cannot open drop configuration" -- kin --drop tests/data/nonexistent.ini tests/golden/calib_demo.csv)
+imd_cli(kin_bad_release_altitude 3 --one-line --stderr "d.ini:8: [drop] release_altitude_ft: not a positive altitude" -- sh -c "sed 's/^release_altitude_ft = 1000 /release_altitude_ft = -5 /' drops/demo/demo.ini > $IMD_WORK/d.ini && kin --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
 imd_cli(kin_no_column 3 --one-line --stderr "no column 'q_rad_s'" -- sh -c "sed 's/,q_rad_s,/,qq_rad_s,/' tests/golden/calib_demo.csv | kin --drop drops/demo/demo.ini")
 imd_cli(kin_missing_sample 3 --one-line --stderr "column 'r_rad_s' is missing at t = 0.1 s" -- sh -c "${KIN_DEMO} | awk -F, 'BEGIN { OFS = \",\" } /^0.1,/ { $4 = \"\" } { print }' | kin --drop drops/demo/demo.ini")
 imd_cli(kin_unsorted 3 --one-line --stderr "does not follow" -- kin --drop drops/demo/demo.ini tests/data/bad/unsorted.csv)
