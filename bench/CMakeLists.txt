@@ -11,9 +11,20 @@ add_custom_target(bench
   COMMAND bench_decode $<TARGET_FILE:decode> ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_calib> $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
-  COMMAND ${quiet} $<TARGET_FILE:bench_kin> $<TARGET_FILE:kin> ${PROJECT_SOURCE_DIR}/drops/demo/demo.ini ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_kin> $<TARGET_FILE:kin> ${PROJECT_SOURCE_DIR}/drops/demo/demo.ini ${CMAKE_BINARY_DIR} $<TARGET_FILE:kinfit>
   COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_sim> $<TARGET_FILE:sim> ${PROJECT_SOURCE_DIR}/drops/models/baseline.ini
-  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim decode calib fftspec kin sim
+  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim decode calib fftspec kin kinfit sim
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")
+
+# kinfit's coverage check (docs/kinfit.md): twenty synthetic drops with known biases, noise and
+# hysteresis through the whole chain; prints each case and the share inside the 95 % intervals.
+add_custom_target(kinfit-coverage
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/kinfit-coverage
+  COMMAND ${CMAKE_COMMAND} -E env PATH=$<TARGET_FILE_DIR:decode>:$ENV{PATH}
+    IMD_WORK=${CMAKE_BINARY_DIR}/kinfit-coverage sh tests/cli/kinfit_checks.sh coverage 1 20
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  DEPENDS decode calib fftspec kinfit synth
+  USES_TERMINAL
+  COMMENT "kinfit's coverage check (docs/kinfit.md)")

@@ -14,6 +14,7 @@ add_library(imudrop STATIC
   imd_table.c
   imd_fftspec.c
   imd_kin.c
+  imd_fit.c
   imd_motion.c
   imd_synth.c
   imd_calib.c

@@ -1,7 +1,7 @@
 add_subdirectory(fuzz)
 
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
-foreach(t frames tape stream layout listing opt curve calib spectrum kin chain sim peaks)
+foreach(t frames tape stream layout listing opt curve calib spectrum kin fit chain sim peaks)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
   target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}"
@@ -69,7 +69,7 @@ imd_cli(encode_bad_damage 2 --one-line --stderr "option '--damage'" -- encode --
 imd_cli(encode_help 0 --stdout-has "Usage: encode" -- encode --help)
 
 # Documentation examples run as tests: every page with ```console blocks.
-foreach(page decode encode formats calib fftspec kin tutorial synth sim peaks compare)
+foreach(page decode encode formats calib fftspec kin kinfit tutorial synth sim peaks compare)
   add_test(NAME doc_${page} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/doc_examples.sh docs/${page}.md)
   set_tests_properties(doc_${page} PROPERTIES LABELS cli ENVIRONMENT
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
@@ -252,8 +252,45 @@ foreach(bad empty binary header-only truncated nonnumeric nonfinite unsorted)
   if(bad STREQUAL empty OR bad STREQUAL binary)
     set(file tests/data/bad/${bad}.csv)
   endif()
-  imd_cli(bad_kin_${bad} 3 --one-line --stderr "${KBAD_${bad}}" -- kin --drop drops/demo/demo.ini ${file})
+  foreach(tool kin kinfit)
+    imd_cli(bad_${tool}_${bad} 3 --one-line --stderr "${KBAD_${bad}}" -- ${tool} --drop drops/demo/demo.ini ${file})
+  endforeach()
 endforeach()
+
+# kinfit (docs/kinfit.md): the fit of the demo drop, its stream against kin's, the release
+# altitude's flag, every way to no fit, bad options.  A fit is some 30 runs of the kinematics:
+# --mc 0 (no Monte Carlo of the sensors' noise) where the standard errors are not the point.
+set(KINFIT_IN "decode -q drops/demo/demo.lst | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5")
+set(KINFIT_ALWAYS "sed 's/^substitute_until_s = 3 .*/substitute_until_s = always/' drops/demo/demo.ini > $IMD_WORK/always.ini")
+imd_cli(kinfit_demo 0 --stdout-has "#@ kinfit.ay_m_s2 value=" --stderr "kinfit: ax_m_s2" -- sh -c "${KINFIT_IN} | kinfit --drop drops/demo/demo.ini")
+imd_cli(kinfit_history 0 --stdout-has "# kinfit 0.1.0 | --quiet --mc=0 --drop=drops/demo/demo.ini | bias corrections of demo (synthetic, BB24-like): ax_m_s2 0.0003864 +- 0.0084 ay_m_s2 -0.0075 +- 0.0082 (95 %)" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --drop drops/demo/demo.ini")
+imd_cli(kinfit_consistent 0 --stdout-has "same: 406 rows" -- sh tests/cli/kinfit_checks.sh consistent)
+imd_cli(kinfit_flagged 1 --stdout-has "#@ kinfit.flag the distance fallen, 254.1 m, exceeds the release altitude, 152.4 m" --stderr "kinfit: flagged:" -- sh -c "${KINFIT_IN} | kinfit --mc 0 --release-altitude-ft 500 --drop drops/demo/demo.ini")
+imd_cli(kinfit_plot 0 --stdout-has "<svg" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --plot $IMD_WORK/p --drop drops/demo/demo.ini > /dev/null && head -c 300 $IMD_WORK/p.fit.svg")
+imd_cli(kinfit_no_pitot 3 --one-line --stderr "kinfit: too few valid Pitot samples: 0 rows with dp > 0 after the substitution window, 20 needed (no fit)" -- sh -c "${KINFIT_ALWAYS} && ${KINFIT_IN} | kinfit --drop $IMD_WORK/always.ini")
+imd_cli(kinfit_no_dp 3 --one-line --stderr "kinfit: too few valid Pitot samples: the stream has no dp_mmH2O (no fit)" -- sh -c "${KINFIT_IN} | cut -d, -f1-7 | kinfit --drop drops/demo/demo.ini")
+imd_cli(kinfit_unseen 3 --one-line --stderr "kinfit: the residuals do not see the correction of az_m_s2" -- sh -c "${KINFIT_ALWAYS} && ${KINFIT_IN} | kinfit --free ax,ay,az --weight pitot=0 --drop $IMD_WORK/always.ini")
+imd_cli(kinfit_alike 3 --one-line --stderr "kinfit: the residuals cannot tell the correction of ax_m_s2 from the others' (standard error 1.48" -- sh -c "${KINFIT_IN} | kinfit --t1 10.5 --free ax,ay,p,q --weight pitot=0,vcp=0 --drop drops/demo/demo.ini")
+imd_cli(kinfit_not_converged 3 --one-line --stderr "kinfit: the fit did not converge in 1 iteration (7 runs of the kinematics): no result" -- sh -c "${KINFIT_IN} | kinfit --max-iter 1 --start ax=3 --drop drops/demo/demo.ini")
+imd_cli(kinfit_short_window 3 --one-line --stderr "kinfit: the rigid-body window 39-40.5 s holds 16 rows, 20 needed (no fit)" -- sh -c "${KINFIT_IN} | kinfit --t0 39 --drop drops/demo/demo.ini")
+imd_cli(kinfit_no_drop 2 --one-line --stderr "kinfit: --drop FILE is required" -- kinfit tests/golden/calib_demo.csv)
+imd_cli(kinfit_bad_free 2 --one-line --stderr "option '--free': 'dp' is not one of p q r ax ay az" -- kinfit --free ax,dp --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_bad_weight 2 --one-line --stderr "option '--weight': 'wind=1' is not NAME=VALUE with NAME one of pitot drift vcp" -- kinfit --weight wind=1 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_negative_weight 2 --one-line --stderr "option '--weight': 'vcp=-1': the value is out of range" -- kinfit --weight vcp=-1 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_bad_start 2 --one-line --stderr "option '--start': 'ax=0.1x' is not NAME=VALUE" -- kinfit --start ax=0.1x --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_window_order 2 --one-line --stderr "a window must end after it starts" -- kinfit --t0 20 --t1 10 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_bad_drop 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- kinfit --drop tests/data/bad-layout.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_missing_drop 4 --one-line --stderr "cannot open drop configuration" -- kinfit --drop tests/data/nonexistent.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_bias_unwritable 4 --one-line --stderr "tests/data/nonexistent/bias.ini: cannot write" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --bias tests/data/nonexistent/bias.ini --drop drops/demo/demo.ini > /dev/null")
+imd_cli(kinfit_two_operands 2 --one-line --stderr "one stream at most, 2 given" -- kinfit a.csv b.csv)
+imd_cli(kinfit_help 0 --stdout-has "Usage: kinfit --drop FILE [OPTION]... [STREAM]" -- kinfit --help)
+imd_cli(kinfit_man 0 --stdout-has ".SH EXIT STATUS" -- kinfit --man)
+# The coverage check on synthetic drops with noise and hysteresis (five here; twenty by
+# `cmake --build build --target kinfit-coverage`, docs/kinfit.md): not under valgrind (label check).
+add_test(NAME check_kinfit_coverage COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh kinfit_coverage 0
+  --stdout-has "ok: at least 90 %" -- sh tests/cli/kinfit_checks.sh coverage 1 5)
+set_tests_properties(check_kinfit_coverage PROPERTIES LABELS check ENVIRONMENT
+  "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 
 # The canopy coefficient tables (calib/canopy/, calib/README.md): every file's form, grid, cells and
 # the fills and repairs its comments claim (tests/cli/canopy_checks.sh); each kind of fault is shown
