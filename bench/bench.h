@@ -21,6 +21,7 @@
 typedef struct bench_run {
     double wall_s, rss_mb;
     int status;
+    double cpu_s; /* the child's user and system time, which a loaded machine does not inflate */
 } bench_run;
 
 static inline double bench_now(void)
@@ -36,7 +37,7 @@ static inline double bench_now(void)
 static inline bench_run bench_exec(char *const argv[], const char *in, const char *out)
 {
     extern char **environ;
-    bench_run r = {0, 0, -1};
+    bench_run r = {0, 0, -1, 0};
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 0, in ? in : "/dev/null", O_RDONLY, 0);
@@ -53,6 +54,8 @@ static inline bench_run bench_exec(char *const argv[], const char *in, const cha
         return r;
     r.wall_s = bench_now() - t0;
     r.rss_mb = (double)ru.ru_maxrss / 1024;
+    r.cpu_s = (double)ru.ru_utime.tv_sec + 1e-6 * (double)ru.ru_utime.tv_usec +
+              (double)ru.ru_stime.tv_sec + 1e-6 * (double)ru.ru_stime.tv_usec;
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
 }

@@ -52,7 +52,7 @@ static int pipeline(const char *tools, const char *listing, const char *layout,
     char kin[1024];
     snprintf(kin, sizeof kin, "%s/kin", tools);
     char *k[] = {kin, "-q", "--drop", (char *)drop, filtered, NULL};
-    bench_run rk = {0, 0, 0};
+    bench_run rk = {0};
     if (drop)
         rk = bench_exec(k, NULL, NULL);
     char label[96];
