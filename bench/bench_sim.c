@@ -11,9 +11,9 @@
 #include "bench.h"
 #include "imd_sim.h"
 
-static int count_row(const imd_kin_state *s, void *user)
+static int count_row(const imd_kin_state *s, const double *y, void *user)
 {
-    (void)s;
+    (void)s, (void)y;
     (*(long *)user)++;
     return 0;
 }

@@ -23,6 +23,7 @@ add_library(imudrop STATIC
   imd_sim.c
   imd_peaks.c
   imd_compare.c
+  imd_flight.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})
 target_link_libraries(imudrop PUBLIC ${CSV_LIBRARY} PkgConfig::INIH PkgConfig::GSL PkgConfig::FFTW3 m)

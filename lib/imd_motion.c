@@ -87,6 +87,15 @@ void imd_motion_sensors(const imd_motion *m, double t, const double pos[3][3], d
         g0[i] = L[2][i] * -g;
     }
     out[0] = w[0], out[1] = w[1], out[2] = w[2];
+    imd_motion_accelerometers(a, w, wd, pos, g0, out + 3);
+    double v[3];
+    imd_motion_velocity_body(m, t, v);
+    out[6] = imd_motion_pitot(v[2], F, rho); /* a point of the axis: its z velocity is w_O */
+}
+
+void imd_motion_accelerometers(const double a[3], const double w[3], const double wd[3],
+                               const double pos[3][3], const double g0[3], double out[3])
+{
     for (int k = 0; k < 3; k++) {
         const double *r = pos[k];
         double wr[3] = {w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]};
@@ -94,10 +103,12 @@ void imd_motion_sensors(const imd_motion *m, double t, const double pos[3][3], d
                          w[0] * wr[1] - w[1] * wr[0]};
         double wdr[3] = {wd[1] * r[2] - wd[2] * r[1], wd[2] * r[0] - wd[0] * r[2],
                          wd[0] * r[1] - wd[1] * r[0]};
-        out[3 + k] = a[k] + wdr[k] + wwr[k] + g0[k]; /* C2.4, the component along axis k */
+        out[k] = a[k] + wdr[k] + wwr[k] + g0[k]; /* C2.4, the component along axis k */
     }
-    double v[3];
-    imd_motion_velocity_body(m, t, v);
-    double wN = v[2] / F; /* a point of the axis: its z velocity is w_O */
-    out[6] = wN > 0 ? rho * wN * wN / 2 / 9.80665 : 0;
+}
+
+double imd_motion_pitot(double w, double F, double rho)
+{
+    double wN = w / F;
+    return wN > 0 ? rho * wN * wN / 2 / 9.80665 : 0;
 }

@@ -38,4 +38,13 @@ void imd_motion_velocity_body(const imd_motion *m, double t, double v[3]);
 void imd_motion_sensors(const imd_motion *m, double t, const double pos[3][3], double g,
                         double F, double rho, double out[7]);
 
+/* What the accelerometers read on any motion (C2.4 with C2.6): O's acceleration a, the
+ * rates w and their derivatives wd, gravity's specific force g0 = L_OI (0, 0, -g), all in
+ * body axes; accelerometer k at pos[k] reads out[k] = (a + wd x r + w x (w x r) + g0)_k. */
+void imd_motion_accelerometers(const double a[3], const double w[3], const double wd[3],
+                               const double pos[3][3], const double g0[3], double out[3]);
+/* The Pitot dp (mm of water) that gives the axial airspeed w at the nose with the factors
+ * F = F1 F2 and density rho (Sec. 3.8.4): rho (w / F)^2 / 2 / 9.80665; 0 tail first. */
+double imd_motion_pitot(double w, double F, double rho);
+
 #endif

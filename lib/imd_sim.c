@@ -293,12 +293,13 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
         imd_sim_row(m, x.z_P, target, y, &s);
         res->t_end = target;
         res->rows++;
-        if (sink && sink(&s, user) != 0) {
+        if (sink && sink(&s, y, user) != 0) {
             status = imd_err_set(err, IMD_EIO, NULL, 0, "write failed");
             break;
         }
     }
     memcpy(res->y_end, y, (size_t)dim * sizeof *y);
+    res->z_P = x.z_P;
     gsl_odeiv2_driver_free(d);
     return status;
 }

@@ -46,7 +46,8 @@ int imd_sim_derivs(const imd_model *m, double z_P, const double *y, double *dy,
  * (O is the IMU's virtual origin, as in kin; P is z_P from the model's origin). */
 void imd_sim_row(const imd_model *m, double z_P, double t, const double *y, imd_kin_state *s);
 
-typedef int (*imd_sim_sink)(const imd_kin_state *s, void *user);
+/* Each row, and the state vector it was made from (for imd_sim_derivs). */
+typedef int (*imd_sim_sink)(const imd_kin_state *s, const double *y, void *user);
 
 typedef struct imd_sim_result {
     double t_end;        /* the last row's time */
@@ -54,6 +55,7 @@ typedef struct imd_sim_result {
     const char *stopped; /* NULL when the run reached its end, else why it stopped */
     double t_stop;
     double y_end[IMD_SIM_MAXDIM];
+    double z_P;          /* m: P, from O */
 } imd_sim_result;
 
 /* Run from the initial conditions to m->t_end, a row every m->step.  A run

@@ -15,8 +15,9 @@ typedef struct rows {
     imd_kin_state s[MAXROWS];
 } rows;
 
-static int keep(const imd_kin_state *s, void *user)
+static int keep(const imd_kin_state *s, const double *y, void *user)
 {
+    (void)y;
     rows *r = user;
     if (r->n < MAXROWS)
         r->s[r->n++] = *s;

@@ -98,8 +98,9 @@ static int release(sink *k, const char *flags)
     return k->out->failed;
 }
 
-static int take_row(const imd_kin_state *s, void *user)
+static int take_row(const imd_kin_state *s, const double *y, void *user)
 {
+    (void)y;
     sink *k = user;
     int failed = release(k, "");
     k->held = *s;
