@@ -11,6 +11,9 @@
 #include "imd_frames.h"
 #include "imd_ini.h"
 
+/* the layout's names of the channels that carry the kin channels' inputs */
+static const char *const short_name[IMD_KIN_NCH] = {"p", "q", "r", "ax", "ay", "az", "dp"};
+
 typedef struct ctx {
     imd_synth_config *c;
     const char *path;
@@ -49,13 +52,16 @@ static int handle(void *user, const char *section, const char *name, const char 
         if (strcmp(section, keys[i].s) == 0 && strcmp(name, keys[i].n) == 0)
             target = keys[i].p, scale = keys[i].scale;
     for (int k = 0; !target && k < IMD_KIN_NCH; k++) {
-        char b[40], n[40];
+        char b[40], n[40], a[40];
         snprintf(b, sizeof b, "bias_%s", imd_kin_channel[k]);
         snprintf(n, sizeof n, "noise_%s", imd_kin_channel[k]);
+        snprintf(a, sizeof a, "adc_noise_%s_mV", short_name[k]);
         if (strcmp(section, "sensors") == 0 && strcmp(name, b) == 0)
             target = &c->bias[k];
         else if (strcmp(section, "sensors") == 0 && strcmp(name, n) == 0)
             target = &c->noise[k], kind = 3;
+        else if (strcmp(section, "sensors") == 0 && strcmp(name, a) == 0)
+            target = &c->adc_noise_V[k], scale = 1e-3, kind = 3;
     }
     if (!target && strcmp(section, "synth") == 0 && strcmp(name, "seed") == 0)
         kind = 1;
@@ -109,6 +115,7 @@ void imd_synth_free(imd_synth_truth *t)
         free(t->input[k]);
     free(t->codes);
     free(t->faulty);
+    free(t->branch);
     memset(t, 0, sizeof *t);
 }
 
@@ -132,21 +139,26 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
     truth->t = malloc(n * sizeof *truth->t);
     truth->codes = malloc(n * (uint64_t)nch * sizeof *truth->codes);
     truth->faulty = malloc(n * (uint64_t)nch * sizeof *truth->faulty);
+    truth->branch = malloc(n * (uint64_t)nch * sizeof *truth->branch);
     for (int k = 0; k < IMD_KIN_NCH; k++)
         truth->input[k] = malloc(n * sizeof **truth->input);
-    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    int bad = !truth->t || !truth->codes || !truth->faulty || !rng;
+    /* the noise at the converter's input has a generator of its own, so that
+     * turning it on leaves the sensors' noise as it was */
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937), *adc_rng = gsl_rng_alloc(gsl_rng_mt19937);
+    int bad = !truth->t || !truth->codes || !truth->faulty || !truth->branch || !rng || !adc_rng;
     for (int k = 0; k < IMD_KIN_NCH; k++)
         bad |= !truth->input[k];
     if (bad) {
         if (rng)
             gsl_rng_free(rng);
+        if (adc_rng)
+            gsl_rng_free(adc_rng);
         imd_synth_free(truth);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
     gsl_rng_set(rng, c->seed);
+    gsl_rng_set(adc_rng, c->seed ^ 0x9E3779B9UL);
     /* which layout channel carries which input, and its sensor */
-    static const char *const names[IMD_KIN_NCH] = {"p", "q", "r", "ax", "ay", "az", "dp"};
     int input_of[IMD_MAX_CHANNELS];
     const imd_sensor *sensor[IMD_MAX_CHANNELS];
     int dir[IMD_MAX_CHANNELS];
@@ -154,7 +166,7 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
     for (int ch = 0; ch < nch; ch++) {
         input_of[ch] = -1;
         for (int k = 0; k < IMD_KIN_NCH; k++)
-            if (strcmp(L->channel[ch], names[k]) == 0)
+            if (strcmp(L->channel[ch], short_name[k]) == 0)
                 input_of[ch] = k;
         sensor[ch] = imd_calib_sensor((imd_calib_set *)set, L->channel[ch]);
         dir[ch] = -1;
@@ -178,6 +190,7 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
             if (k == IMD_KIN_DP && value < 0)
                 value = 0;
             double volts = 0;
+            signed char branch = -1;
             if (sen && sen->kind == IMD_SENSOR_CURVE) {
                 double in = value / sen->per_curve_input, out;
                 if (imd_curve_output(&sen->curve, &dir[ch], prev[ch], in, &out) != 0) {
@@ -186,10 +199,14 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
                     out = (above == (sen->curve.slope > 0)) ? INFINITY : -INFINITY;
                 }
                 prev[ch] = in;
+                branch = (signed char)dir[ch];
                 volts = out / sen->curve_per_volt;
             } else if (sen && sen->kind == IMD_SENSOR_LINEAR) {
                 volts = value / sen->scale + c->dp_zero_V;
             }
+            if (k >= 0 && c->adc_noise_V[k] > 0)
+                volts += gsl_ran_gaussian(adc_rng, c->adc_noise_V[k]);
+            truth->branch[i * (uint64_t)nch + (uint64_t)ch] = branch;
             /* beyond the converter's range (or the curve's): it saturates */
             int code = isinf(volts) ? -1 : imd_calib_code(set, L->mux[ch], volts);
             if (code < 0)
@@ -219,5 +236,6 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
         truth->nfaults++;
     }
     gsl_rng_free(rng);
+    gsl_rng_free(adc_rng);
     return IMD_OK;
 }

@@ -20,6 +20,9 @@ typedef struct imd_synth_config {
     imd_motion motion;
     double bias[IMD_KIN_NCH];   /* added to the true inputs, in the channels' units */
     double noise[IMD_KIN_NCH];  /* standard deviations, same units */
+    double adc_noise_V[IMD_KIN_NCH]; /* the standard deviation of the noise at the converter's
+                                        input (the sensor's output, after its curve), V: the
+                                        seed's 3 mV peak to peak (L1791) */
     double dp_zero_V;           /* the Pitot transducer's zero offset */
     int faults;                 /* readings of fault channels in the region to hit */
     char title[96];
@@ -33,6 +36,8 @@ typedef struct imd_synth_truth {
     double *input[IMD_KIN_NCH];  /* the true sensor inputs, before bias and noise */
     int *codes;                  /* frames x channels, before the fault */
     int *faulty;                 /* the same after it */
+    signed char *branch;         /* frames x channels: the curve's branch each reading was made
+                                    on (IMD_RISING, IMD_FALLING; -1: none, or the mean of both) */
     int nfaults;
     long saturated;              /* readings that reached 0 or 4095 */
 } imd_synth_truth;
