@@ -27,7 +27,78 @@ static void branch_free(imd_branch *b)
     free(b->out);
     free(b->out_sorted);
     free(b->in_by_out);
+    free(b->coef);
+    free(b->cell);
     memset(b, 0, sizeof *b);
+}
+
+/* Steffen's monotone cubic (A&A 239, 443, 1990): the slope at each inner
+ * node is eq. 11's, (sign s[i-1] + sign s[i]) min(|s[i-1]|, |s[i]|, |p[i]|/2)
+ * with p[i] eq. 8's; at the two ends the secant's ("the simplest
+ * possibility", Sec. 2.2); then eqs 2-5 give each interval's cubic.  The
+ * arithmetic is GSL's gsl_interp_steffen's, step for step, so that the values
+ * are the same to the bit (test_curve checks every converter code against
+ * GSL): calib's inversion stays what it was, only faster.  Two nodes: GSL's
+ * straight line. */
+static void steffen_coefficients(imd_branch *b)
+{
+    const double *x = b->out_sorted, *y = b->in_by_out;
+    size_t n = b->n;
+    double *c = b->coef;
+    if (n < 3) {
+        c[0] = 0, c[1] = 0, c[2] = 0, c[3] = y[0]; /* (linear: see branch_eval) */
+        return;
+    }
+    /* the slopes go in c[4 i + 2] */
+    c[2] = (y[1] - y[0]) / (x[1] - x[0]);
+    for (size_t i = 1; i + 1 < n; i++) {
+        double h = x[i + 1] - x[i], h0 = x[i] - x[i - 1];
+        double si = (y[i + 1] - y[i]) / h, s0 = (y[i] - y[i - 1]) / h0;
+        double pi = (s0 * h + si * h0) / (h0 + h);
+        double least = fabs(si) < 0.5 * fabs(pi) ? fabs(si) : 0.5 * fabs(pi);
+        least = fabs(s0) < least ? fabs(s0) : least;
+        c[4 * i + 2] = ((s0 < 0 ? -1.0 : 1.0) + (si < 0 ? -1.0 : 1.0)) * least;
+    }
+    double last = (y[n - 1] - y[n - 2]) / (x[n - 1] - x[n - 2]);
+    for (size_t i = 0; i + 1 < n; i++) {
+        double h = x[i + 1] - x[i], si = (y[i + 1] - y[i]) / h;
+        double y0 = c[4 * i + 2], y1 = i + 2 < n ? c[4 * (i + 1) + 2] : last;
+        c[4 * i + 0] = (y0 + y1 - 2 * si) / h / h;
+        c[4 * i + 1] = (3 * si - 2 * y0 - y1) / h;
+        c[4 * i + 3] = y[i];
+    }
+}
+
+/* The interval of `out`: the last node not above it (the one GSL's bisection
+ * finds).  The output range is cut into cells; a cell's entry is the last
+ * node of an earlier cell (such a node lies below any output in the cell, the
+ * cell index being monotone in the output), so that only the nodes within
+ * the cell are left to compare. */
+static inline size_t cell_of(const imd_branch *b, double out)
+{
+    double u = (out - b->out_lo) * b->cell_scale;
+    long c = u > 0 ? (long)u : 0; /* (a signed conversion is one instruction) */
+    return (size_t)c < b->ncell ? (size_t)c : b->ncell - 1;
+}
+
+static inline size_t branch_interval(const imd_branch *b, double out)
+{
+    size_t i = b->cell[cell_of(b, out)];
+    while (i + 2 < b->n && out >= b->out_sorted[i + 1])
+        i++;
+    return i;
+}
+
+/* The branch's input at `out`, which lies in its range. */
+static inline double branch_eval(const imd_branch *b, double out)
+{
+    size_t i = branch_interval(b, out);
+    const double *x = b->out_sorted, *y = b->in_by_out;
+    if (b->n < 3) /* GSL's linear interpolation */
+        return y[i] + (out - x[i]) / (x[i + 1] - x[i]) * (y[i + 1] - y[i]);
+    const double *c = b->coef + 4 * i;
+    double d = out - x[i];
+    return c[3] + d * (c[2] + d * (c[1] + d * c[0]));
 }
 
 void imd_curve_free(imd_curve *c)
@@ -35,6 +106,9 @@ void imd_curve_free(imd_curve *c)
     branch_free(&c->branch[0]);
     branch_free(&c->branch[1]);
 }
+
+static inline size_t cell_of(const imd_branch *b, double out);
+static void steffen_coefficients(imd_branch *b);
 
 /* Sort, merge the readings of one level taken twice, check monotony, and
  * build the interpolants. */
@@ -95,6 +169,19 @@ static imd_status branch_build(imd_branch *b, point *p, size_t n, double merge, 
     b->in_hi = b->in[m - 1];
     b->out_lo = b->out_sorted[0];
     b->out_hi = b->out_sorted[m - 1];
+    /* the interval table: 8 cells a node, each with the last node not above its start */
+    b->ncell = 8 * m;
+    b->coef = malloc(4 * m * sizeof *b->coef);
+    b->cell = malloc(b->ncell * sizeof *b->cell);
+    if (!b->coef || !b->cell)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    b->cell_scale = (double)b->ncell / (b->out_hi - b->out_lo);
+    for (size_t c = 0, i = 0; c < b->ncell; c++) {
+        while (i + 2 < m && cell_of(b, b->out_sorted[i + 1]) < c)
+            i++;
+        b->cell[c] = i;
+    }
+    steffen_coefficients(b);
     return IMD_OK;
 }
 
@@ -219,10 +306,7 @@ int imd_branch_input(const imd_branch *b, double out, double *in)
         *in = NAN;
         return 1;
     }
-    if (gsl_interp_eval_e(b->inverse, b->out_sorted, b->in_by_out, out, NULL, in) != GSL_SUCCESS) {
-        *in = NAN;
-        return 1;
-    }
+    *in = branch_eval(b, out);
     return 0;
 }
 
@@ -243,10 +327,7 @@ int imd_branch_output(const imd_branch *b, double in, double *out)
     }
     double a = b->out_sorted[lo], z = b->out_sorted[hi];
     for (int k = 0; k < 200 && z - a > 1e-15 * (fabs(a) + fabs(z)); k++) {
-        double mid = 0.5 * (a + z), x;
-        if (gsl_interp_eval_e(b->inverse, b->out_sorted, b->in_by_out, mid, NULL, &x) !=
-            GSL_SUCCESS)
-            return 1;
+        double mid = 0.5 * (a + z), x = branch_eval(b, mid);
         if ((x <= in) == up)
             a = mid;
         else
@@ -292,3 +373,4 @@ int imd_curve_output(const imd_curve *c, int *direction, double previous_in, dou
     }
     return imd_branch_output(&c->branch[*direction], in, out);
 }
+

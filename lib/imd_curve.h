@@ -20,7 +20,11 @@ typedef struct imd_branch {
     double *in;  /* ascending */
     double *out; /* strictly monotone in `in` */
     double *out_sorted, *in_by_out; /* the same nodes, output ascending */
-    gsl_interp *inverse;            /* input of output: Steffen */
+    gsl_interp *inverse;            /* input of output: GSL's Steffen (checks the nodes; the
+                                       tests' reference for the evaluation below) */
+    double *coef;                   /* per interval of out_sorted: the cubic's a, b, c, d */
+    size_t *cell, ncell;            /* a table of the output range: the interval at each cell */
+    double cell_scale;              /* cells per output unit */
     double in_lo, in_hi, out_lo, out_hi;
 } imd_branch;
 

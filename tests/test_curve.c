@@ -66,6 +66,53 @@ static void test_nodes_monotone_inverse(const char *file)
     imd_curve_free(&c);
 }
 
+/* calib's own evaluation of a branch is GSL's Steffen interpolation to the
+ * bit: every converter code through Table C4.9's scale, every node, and
+ * points between them, against gsl_interp_eval_e on the same nodes. */
+static void test_same_as_gsl(const char *file, double per_volt)
+{
+    imd_curve c;
+    imd_err err = {0};
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", IMD_CALIB_DIR, file);
+    CHECK_INT(imd_curve_read(&c, path, &err), IMD_OK);
+    if (err.status)
+        return;
+    long checked = 0, differ = 0;
+    for (int d = 0; d < 2; d++) {
+        const imd_branch *b = &c.branch[d];
+        for (int k = 0; k < 4096 + 20 * (int)b->n; k++) {
+            double out;
+            if (k < 4096) /* code k on the inertial channels' scale, 2064 and 1.2180 mV */
+                out = (k - 2064) * 1.2180e-3 * per_volt;
+            else if ((k - 4096) % 20 == 0)
+                out = b->out_sorted[(k - 4096) / 20];
+            else {
+                size_t i = (size_t)(k - 4096) / 20;
+                if (i + 1 >= b->n)
+                    continue;
+                out = b->out_sorted[i] + (b->out_sorted[i + 1] - b->out_sorted[i]) * ((k - 4096) % 20) / 20.0;
+            }
+            double mine, ref;
+            int rc = imd_branch_input(b, out, &mine);
+            if (rc) {
+                CHECK(!(out >= b->out_lo && out <= b->out_hi));
+                continue;
+            }
+            CHECK_INT(gsl_interp_eval_e(b->inverse, b->out_sorted, b->in_by_out, out, NULL, &ref),
+                      GSL_SUCCESS);
+            checked++;
+            if (memcmp(&mine, &ref, sizeof mine) != 0) {
+                if (differ++ < 3)
+                    fprintf(stderr, "  %s: output %.17g: %.17g, GSL %.17g\n", file, out, mine, ref);
+            }
+        }
+    }
+    CHECK(checked > 1000);
+    CHECK_INT(differ, 0);
+    imd_curve_free(&c);
+}
+
 static void test_gyro_loop(void)
 {
     imd_curve c;
@@ -180,6 +227,8 @@ int main(void)
                            "accel-z-c4.8.csv"};
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
         test_nodes_monotone_inverse(files[i]);
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++)
+        test_same_as_gsl(files[i], strncmp(files[i], "gyro", 4) == 0 ? 1000 : 1);
     test_gyro_loop();
     test_two_branch_file();
     test_errors();
