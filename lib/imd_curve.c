@@ -198,23 +198,29 @@ static int push_point(point **p, size_t *n, size_t *cap, point x)
     return 0;
 }
 
+static int by_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The median of the nonzero steps of the input (0 when there is none; -1
+ * when out of memory).  qsort: a file of 100,000 rows took 10 s of CPU with
+ * the insertion sort that was here. */
 static double median_step(const point *p, size_t n)
 {
     if (n < 2)
         return 0;
     double *d = malloc(n * sizeof *d);
+    if (!d)
+        return -1;
     size_t m = 0;
-    for (size_t i = 1; d && i < n; i++)
+    for (size_t i = 1; i < n; i++)
         if (p[i].in != p[i - 1].in)
             d[m++] = fabs(p[i].in - p[i - 1].in);
     double med = 0;
     if (m) {
-        for (size_t i = 1; i < m; i++) /* insertion sort: a few dozen steps */
-            for (size_t j = i; j > 0 && d[j - 1] > d[j]; j--) {
-                double t = d[j];
-                d[j] = d[j - 1];
-                d[j - 1] = t;
-            }
+        qsort(d, m, sizeof *d, by_double);
         med = d[m / 2];
     }
     free(d);
@@ -279,7 +285,10 @@ imd_status imd_curve_read(imd_curve *c, const char *path, imd_err *err)
                     goto oom;
             }
         }
-        merge = 0.1 * median_step(rows, nrows);
+        merge = median_step(rows, nrows);
+        if (merge < 0)
+            goto oom;
+        merge *= 0.1;
     }
     static const char *const names[2] = {"falling", "rising"};
     for (int d = 0; d < 2; d++)
