@@ -383,3 +383,488 @@ int imd_curve_output(const imd_curve *c, int *direction, double previous_in, dou
     return imd_branch_output(&c->branch[*direction], in, out);
 }
 
+/* ---- a series: the branch of each reading ------------------------------------------------- */
+
+/* The turning-point rule's constants (docs/calib.md argues them). */
+enum {
+    NOISE_AHEAD = 64,   /* readings the noise estimate sees beyond the one judged */
+    NOISE_SPAN = IMD_SERIES_ORDERS + 2, /* values of m for a difference of order 8 */
+    PLACE_BACK = 16,    /* how far back along m's plateau a turn may lie */
+    PLACE_REACH = 3,    /* the candidates' reach either side of m's extreme */
+    PLACE_MARGIN = 4,   /* readings either side of the candidates that judge them */
+    SETTLE = PLACE_REACH + PLACE_MARGIN,
+    PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3
+};
+/* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
+ * less, to 4 sigma, where 0.8 of the loop's width is less (a turn the input
+ * makes within the noise still moves m by the loop's width: it must be seen);
+ * never less than two converter steps.  A step against the branch is one
+ * beyond half a step and 1 sigma. */
+static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STEP_SIGMAS = 1;
+
+imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule rule,
+                           size_t window, double step_out, imd_err *err)
+{
+    memset(s, 0, sizeof *s);
+    s->curve = c;
+    s->rule = rule;
+    imd_hysteresis_init(&s->seed);
+    size_t w = 1;
+    if (rule == IMD_DIRECTION_TURNS)
+        while (w < window || w < 2 * (NOISE_AHEAD + PLACE_BACK + SETTLE))
+            w *= 2;
+    s->window = w;
+    s->out = malloc(w * sizeof *s->out);
+    s->r = malloc(w * sizeof *s->r);
+    s->f = malloc(w * sizeof *s->f);
+    s->branch = malloc(w);
+    s->blind = calloc(w, 1);
+    s->seed_branch = malloc(w);
+    if (!s->out || !s->r || !s->f || !s->branch || !s->blind || !s->seed_branch) {
+        imd_series_free(s);
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
+    s->direction = -1;
+    s->pending = -1;
+    /* a converter step in input units, by the curve's mean slope */
+    const imd_branch *b = &c->branch[IMD_RISING];
+    s->step_in = fabs(step_out) * (b->in_hi - b->in_lo) / (b->out_hi - b->out_lo);
+    for (int n = 0; n < IMD_SERIES_ORDERS; n++)
+        s->spread[n] = s->step_in;
+    return IMD_OK;
+}
+
+void imd_series_free(imd_series *s)
+{
+    free(s->out);
+    free(s->r);
+    free(s->f);
+    free(s->branch);
+    free(s->blind);
+    free(s->seed_branch);
+    s->out = s->r = s->f = NULL;
+    s->branch = NULL;
+    s->blind = NULL;
+    s->seed_branch = NULL;
+}
+
+static size_t slot(const imd_series *s, uint64_t k)
+{
+    return (size_t)(k & (s->window - 1));
+}
+
+static double midpoint(const imd_series *s, uint64_t k)
+{
+    return 0.5 * (s->r[slot(s, k)] + s->f[slot(s, k)]);
+}
+
+static void noise_sigma(imd_series *s)
+{
+    /* 1 / (0.67449 sqrt(C(2n, n))), n = 2..8: the median of |N(0, 1)| is 0.67449 */
+    static const double per[IMD_SERIES_ORDERS] = {
+        0.60526982114284, 0.33151993441705, 0.17720485878205, 0.093395161033297,
+        0.048774032130844, 0.025307602591456, 0.013068789782553};
+    double best = INFINITY;
+    for (int o = 0; o < IMD_SERIES_ORDERS; o++)
+        if (s->spread[o] * per[o] < best)
+            best = s->spread[o] * per[o];
+    s->sigma = best;
+}
+
+/* The trackers start from the exact medians over the first readings (those
+ * of m that are there), so that the first turns are judged with a good
+ * estimate already. */
+static void noise_start(imd_series *s, uint64_t upto)
+{
+    double m[NOISE_AHEAD + 1], d[NOISE_AHEAD + 1];
+    int n = 0;
+    for (uint64_t k = 0; k < upto && n < NOISE_AHEAD + 1; k++) {
+        double v = midpoint(s, k);
+        if (!isnan(v))
+            m[n++] = v;
+    }
+    for (int o = 0; o < IMD_SERIES_ORDERS; o++) {
+        int order = o + 2, nd = n - order;
+        if (nd < 5)
+            continue;
+        for (int i = 0; i < nd; i++) {
+            /* the binomial difference of this order ending at reading i + order */
+            double sum = 0, c = 1;
+            for (int j = 0; j <= order; j++) {
+                sum += (j % 2 ? -c : c) * m[i + order - j];
+                c = c * (order - j) / (j + 1);
+            }
+            d[i] = fabs(sum);
+        }
+        qsort(d, (size_t)nd, sizeof *d, by_double);
+        s->spread[o] = d[nd / 2] > 1e-3 * s->step_in ? d[nd / 2] : 1e-3 * s->step_in;
+    }
+    noise_sigma(s);
+}
+
+/* The noise of m (input units, quantisation included): white noise has the
+ * same spread in every order of differences once each is divided by the
+ * root of its coefficients' sum of squares, C(2n, n); the input's own change
+ * (and the branch jumps) spread the low orders, a fast input the high ones
+ * less than it spreads them: the least of the orders' medians of |difference|
+ * is the estimate.  Each median is tracked as the readings come (every
+ * eighth value of m, a step of 5% up or down), so that memory stays flat. */
+static void noise_update(imd_series *s, double m)
+{
+    s->mh[s->nm & 15] = m;
+    if ((++s->nm & 7) || s->nm < NOISE_SPAN)
+        return;
+    /* the differences of order 2 to 8 ending at this value (the binomial
+     * coefficients with alternating signs), v0 the newest */
+    const double *h = s->mh;
+    uint64_t e = s->nm - 1;
+    double v0 = h[e & 15], v1 = h[(e - 1) & 15], v2 = h[(e - 2) & 15], v3 = h[(e - 3) & 15],
+           v4 = h[(e - 4) & 15], v5 = h[(e - 5) & 15], v6 = h[(e - 6) & 15],
+           v7 = h[(e - 7) & 15], v8 = h[(e - 8) & 15];
+    double d[IMD_SERIES_ORDERS] = {
+        v0 - 2 * v1 + v2,
+        v0 - 3 * v1 + 3 * v2 - v3,
+        v0 - 4 * v1 + 6 * v2 - 4 * v3 + v4,
+        v0 - 5 * v1 + 10 * v2 - 10 * v3 + 5 * v4 - v5,
+        v0 - 6 * v1 + 15 * v2 - 20 * v3 + 15 * v4 - 6 * v5 + v6,
+        v0 - 7 * v1 + 21 * v2 - 35 * v3 + 35 * v4 - 21 * v5 + 7 * v6 - v7,
+        v0 - 8 * v1 + 28 * v2 - 56 * v3 + 70 * v4 - 56 * v5 + 28 * v6 - 8 * v7 + v8};
+    double least = 1e-3 * s->step_in;
+    for (int o = 0; o < IMD_SERIES_ORDERS; o++) {
+        double *sp = &s->spread[o];
+        *sp = fabs(d[o]) > *sp ? *sp * 1.05 : *sp / 1.05;
+        if (*sp < least)
+            *sp = least;
+    }
+    noise_sigma(s);
+}
+
+/* Where a turn into `direction` near reading j (m's extreme) lies: the
+ * reading p from which the new branch holds.  After the change of branch, m
+ * sits near its extreme; before it, about a loop's width short of it: the
+ * candidates are the readings of that plateau and a few beyond j.  Each
+ * candidate gives the inputs read, x(p): the old branch before p, the new one
+ * from p.  A wrong p leaves a step of the loop's width in x(p), which shows
+ * in four third differences, where a turn's curvature shows in none; and it
+ * may leave steps against the branch (the input falling on the rising
+ * branch).  The cost of a candidate: the sum of squared third differences of
+ * x(p) over the neighbourhood, plus 100 times the squared steps against the
+ * branch beyond the noise.  With `none`, p = k + 1 (no turn) is a candidate. */
+/* The cost terms that end at reading q of the neighbourhood: its step
+ * against its branch beyond the noise (squared, 100 times), and the third
+ * difference ending there (squared). */
+static inline double place_term(const double *x, const double *sgn, int q, double tol)
+{
+    double back = sgn[q] * (x[q - 1] - x[q]) - tol;
+    double t = back > 0 ? 100 * back * back : 0;
+    if (q >= 3) {
+        double d = x[q] - 3 * x[q - 1] + 3 * x[q - 2] - x[q - 3];
+        t += d * d;
+    }
+    return t;
+}
+
+static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k, int none)
+{
+    uint64_t first = s->turns ? s->seg_k + 1 : s->popped;
+    if (first < s->popped)
+        first = s->popped;
+    if (j < first)
+        j = first;
+    uint64_t lo = j > first + PLACE_REACH ? j - PLACE_REACH : first;
+    double top = midpoint(s, j);
+    uint64_t b = j;
+    /* (a loop the other way round, the rising branch above, puts m's
+     * extreme before the change: no plateau to go back along) */
+    int lag = s->r[slot(s, j)] >= s->f[slot(s, j)];
+    while (lag && b > first && j - b < PLACE_BACK) {
+        size_t i = slot(s, b - 1);
+        double m = 0.5 * (s->r[i] + s->f[i]), half = 0.5 * fabs(s->r[i] - s->f[i]);
+        if (!isnan(m) && (direction == IMD_FALLING ? m < top - half : m > top + half))
+            break;
+        b--;
+    }
+    if (b > first)
+        b--;
+    if (b < lo)
+        lo = b;
+    uint64_t hi = j + PLACE_REACH < k ? j + PLACE_REACH : k;
+    if (none)
+        hi = k + 1;
+    /* the neighbourhood: the candidates and PLACE_MARGIN readings either
+     * side; only the terms the candidates change are summed (the others add
+     * the same to every candidate) */
+    uint64_t a = lo > s->popped + PLACE_MARGIN ? lo - PLACE_MARGIN : s->popped;
+    uint64_t z = hi + PLACE_MARGIN < k ? hi + PLACE_MARGIN : k;
+    double tol = 0.5 * s->step_in + STEP_SIGMAS * s->sigma;
+    /* the neighbourhood's readings (both branches there), each with its value
+     * for p = lo (the new branch from lo on) and, from lo on, the old one */
+    double x[PLACE_MAX], old[PLACE_MAX], sgn[PLACE_MAX];
+    uint64_t at[PLACE_MAX];
+    int n = 0, first_q = 0;
+    const double *nu = direction == IMD_RISING ? s->r : s->f, *ol = direction == IMD_RISING ? s->f : s->r;
+    double nsgn = direction == IMD_RISING ? 1 : -1;
+    for (uint64_t i = a; i <= z && n < PLACE_MAX; i++) {
+        size_t q = slot(s, i);
+        if (isnan(s->r[q]) || isnan(s->f[q]))
+            continue; /* a gap, or outside a branch */
+        if (i >= lo) {
+            x[n] = nu[q], sgn[n] = nsgn;
+            if (!first_q)
+                first_q = n > 0 ? n : 1;
+        } else {
+            int br = !s->turns ? !direction : s->branch[q];
+            x[n] = br == IMD_RISING ? s->r[q] : s->f[q];
+            sgn[n] = br == IMD_RISING ? 1 : -1;
+        }
+        old[n] = ol[q];
+        at[n++] = i;
+    }
+    double cost = 0, term[PLACE_MAX];
+    for (int q = first_q ? first_q : n; q < n; q++)
+        cost += term[q] = place_term(x, sgn, q, tol);
+    uint64_t best = j > hi ? hi : j;
+    double best_cost = INFINITY;
+    int u = 0;
+    while (u < n && at[u] < lo)
+        u++;
+    for (uint64_t p = lo; p <= hi; p++) {
+        /* equal costs (a flat stretch, where the data cannot tell): nearest j */
+        uint64_t dp = p > j ? p - j : j - p, db = best > j ? best - j : j - best;
+        if (cost < best_cost * (1 - 1e-9) || (cost <= best_cost * (1 + 1e-9) && dp < db)) {
+            best_cost = cost < best_cost ? cost : best_cost;
+            best = p;
+        }
+        /* the next candidate: reading p moves to the old branch, which
+         * changes the terms of the four readings from it on */
+        if (u < n && at[u] == p) {
+            int end = u + 4 < n ? u + 4 : n;
+            x[u] = old[u];
+            sgn[u] = -nsgn;
+            for (int q = u > 0 ? u : 1; q < end; q++) {
+                double t = place_term(x, sgn, q, tol);
+                cost += t - term[q];
+                term[q] = t;
+            }
+            u++;
+        }
+    }
+    return best;
+}
+
+/* From reading p on (to k) the readings take `direction`; from `from` to p
+ * the other one.  p becomes the start of the open segment. */
+/* The noise hides the loop in a segment when the threshold of a turn is more
+ * than the loop's width (a change of branch cannot be told from the noise)
+ * and m moved less than both together over the whole segment (the input made
+ * no swing of its own there): the input's own noise may be switching the
+ * branch from reading to reading, and one branch held through the segment
+ * would be biased.  Its readings take the seed's rule's branch, which follows
+ * every change of the output and is not biased either way. */
+static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
+{
+    double lo = INFINITY, hi = -INFINITY, loop = 0;
+    long n = 0;
+    for (uint64_t i = a < s->popped ? s->popped : a; i < z; i++) {
+        size_t q = slot(s, i);
+        double m = 0.5 * (s->r[q] + s->f[q]);
+        if (isnan(m))
+            continue;
+        lo = m < lo ? m : lo;
+        hi = m > hi ? m : hi;
+        loop += fabs(s->r[q] - s->f[q]);
+        n++;
+    }
+    if (!n)
+        return;
+    loop /= (double)n;
+    double tau = TURN_SIGMAS_LEAST * s->sigma > TURN_LOOP * loop ? TURN_SIGMAS_LEAST * s->sigma
+                                                                 : TURN_LOOP * loop;
+    tau = TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
+    if (!(tau > loop && hi - lo < tau + loop))
+        return;
+    for (uint64_t i = a < s->popped ? s->popped : a; i < z; i++)
+        s->blind[slot(s, i)] = 1;
+}
+
+static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k)
+{
+    for (uint64_t i = from; i < p; i++)
+        s->branch[slot(s, i)] = (signed char)!direction;
+    for (uint64_t i = p; i <= k; i++)
+        s->branch[slot(s, i)] = (signed char)direction;
+    if (s->turns)
+        judge_segment(s, s->seg_k, p);
+    s->seg_k = p;
+    s->turns++;
+}
+
+/* Place the pending turn. */
+static void settle(imd_series *s)
+{
+    if (s->pending < 0)
+        return;
+    uint64_t k = s->judged - 1, j = s->pending_j, p = place(s, s->pending, j, k, 0);
+    /* before the first turn every reading led into it; after, the candidates
+     * were the old branch's (before j) or provisionally the new one's */
+    uint64_t from = !s->turns ? s->popped : p < j ? p : j;
+    if (from < s->popped)
+        from = s->popped;
+    label(s, s->pending, from, p, k);
+    s->pending = -1;
+}
+
+/* m turned at reading j, seen at reading k: a turn into `direction`. */
+static void turn(imd_series *s, int direction, uint64_t j, uint64_t k)
+{
+    /* a first turn, not yet placed, followed at once by the opposite one was
+     * no turn: it was the jump of a change of branch near the record's start,
+     * which moved m onward; the readings before lead into this turn */
+    if (s->turns == 0 && s->pending >= 0 && j <= s->pending_j + 2)
+        s->pending = -1;
+    settle(s);
+    /* the readings from j on take the new direction until the turn is placed */
+    for (uint64_t i = j > s->popped ? j : s->popped; i <= k; i++)
+        s->branch[slot(s, i)] = (signed char)direction;
+    s->pending = direction;
+    s->pending_j = j;
+    s->direction = direction;
+    /* the new segment's extreme so far */
+    s->ext = direction == IMD_RISING ? -INFINITY : INFINITY;
+    s->ext_k = j;
+    for (uint64_t i = j; i <= k; i++) {
+        double m = midpoint(s, i);
+        if (!isnan(m) && (direction == IMD_RISING ? m > s->ext : m < s->ext)) {
+            s->ext = m;
+            s->ext_k = i;
+        }
+    }
+}
+
+/* The zigzag on m for reading k, the next one not yet judged. */
+static void judge(imd_series *s)
+{
+    uint64_t k = s->judged++;
+    s->branch[slot(s, k)] = (signed char)s->direction;
+    if (s->pending >= 0 && k >= s->pending_j + SETTLE)
+        settle(s);
+    double m = midpoint(s, k);
+    if (isnan(m))
+        return; /* no reading, or outside a branch: no evidence of direction */
+    double wk = fabs(s->r[slot(s, k)] - s->f[slot(s, k)]);
+    s->blind[slot(s, k)] = 0;
+    double loop = TURN_LOOP * wk;
+    double tau = TURN_SIGMAS_LEAST * s->sigma > loop ? TURN_SIGMAS_LEAST * s->sigma : loop;
+    tau = TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
+    tau = 2 * s->step_in > tau ? 2 * s->step_in : tau;
+    switch (s->direction) {
+    case -1:
+        if (!s->have_m) {
+            s->lo = s->hi = m;
+            s->lo_k = s->hi_k = k;
+            s->have_m = 1;
+        }
+        if (m > s->hi)
+            s->hi = m, s->hi_k = k;
+        if (m < s->lo)
+            s->lo = m, s->lo_k = k;
+        if (m - s->lo >= tau)
+            turn(s, IMD_RISING, s->lo_k, k);
+        else if (s->hi - m >= tau)
+            turn(s, IMD_FALLING, s->hi_k, k);
+        break;
+    case IMD_RISING:
+        if (m > s->ext)
+            s->ext = m, s->ext_k = k;
+        else if (s->ext - m >= tau)
+            turn(s, IMD_FALLING, s->ext_k, k);
+        break;
+    default:
+        if (m < s->ext)
+            s->ext = m, s->ext_k = k;
+        else if (m - s->ext >= tau)
+            turn(s, IMD_RISING, s->ext_k, k);
+        break;
+    }
+}
+
+void imd_series_push(imd_series *s, double out)
+{
+    uint64_t k = s->pushed++;
+    size_t i = slot(s, k);
+    s->out[i] = out;
+    s->r[i] = s->f[i] = NAN;
+    if (s->rule == IMD_DIRECTION_PREVIOUS) {
+        /* the seed's rule, as it always was: readings without output are skipped */
+        if (!isnan(out))
+            imd_curve_input(s->curve, &s->seed, out, &s->r[i]);
+        return;
+    }
+    /* the seed's rule's branch for this reading, as imd_curve_input picks it */
+    imd_hysteresis *h = &s->seed;
+    if (!isnan(out)) {
+        if (h->have_previous && out != h->previous)
+            h->direction = (out - h->previous) * s->curve->slope > 0 ? IMD_RISING : IMD_FALLING;
+        h->previous = out;
+        h->have_previous = 1;
+    }
+    s->seed_branch[i] = (signed char)h->direction;
+    const imd_branch *up = &s->curve->branch[IMD_RISING], *down = &s->curve->branch[IMD_FALLING];
+    if (out >= up->out_lo && out <= up->out_hi)
+        s->r[i] = branch_eval(up, out);
+    if (out >= down->out_lo && out <= down->out_hi)
+        s->f[i] = branch_eval(down, out);
+    double m = 0.5 * (s->r[i] + s->f[i]);
+    if (!isnan(m))
+        noise_update(s, m);
+    /* the zigzag judges a reading once the noise estimate has seen past it */
+    if (k == NOISE_AHEAD)
+        noise_start(s, k + 1);
+    if (k >= NOISE_AHEAD)
+        judge(s);
+}
+
+void imd_series_end(imd_series *s)
+{
+    if (s->rule != IMD_DIRECTION_TURNS || s->pushed == 0)
+        return;
+    if (s->pushed <= NOISE_AHEAD)
+        noise_start(s, s->pushed);
+    while (s->judged < s->pushed)
+        judge(s);
+    settle(s);
+    /* the last turn cannot be confirmed by what follows it: place() decides
+     * between a turn near the last extreme and none */
+    if (s->direction < 0)
+        return;
+    uint64_t k = s->pushed - 1, p = place(s, !s->direction, s->ext_k, k, 1);
+    if (p <= k)
+        label(s, !s->direction, p, p, k);
+    judge_segment(s, s->seg_k, k + 1);
+}
+
+int imd_series_ready(const imd_series *s, int end)
+{
+    if (s->pushed == s->popped)
+        return 0;
+    return end || s->pushed - s->popped >= s->window;
+}
+
+int imd_series_pop(imd_series *s, double *in)
+{
+    size_t i = slot(s, s->popped++);
+    if (isnan(s->out[i])) {
+        *in = NAN;
+        return 0;
+    }
+    if (s->rule == IMD_DIRECTION_PREVIOUS) {
+        *in = s->r[i];
+        return isnan(*in);
+    }
+    int b = s->blind[i] ? s->seed_branch[i] : s->branch[i];
+    *in = b == IMD_RISING    ? s->r[i]
+          : b == IMD_FALLING ? s->f[i]
+          : (isnan(s->r[i]) || isnan(s->f[i])) ? NAN
+                                               : 0.5 * (s->r[i] + s->f[i]);
+    return isnan(*in);
+}

@@ -7,6 +7,7 @@
 #define IMD_CURVE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include <gsl/gsl_interp.h>
 
@@ -76,5 +77,69 @@ int imd_curve_input(const imd_curve *c, imd_hysteresis *h, double out, double *i
  * from `previous_in` (equal inputs keep *direction). */
 int imd_curve_output(const imd_curve *c, int *direction, double previous_in, double in,
                      double *out);
+
+/* ---- a series: one channel's readings in time order, each on its branch -------------- */
+
+/* How a reading's branch is chosen. */
+typedef enum imd_direction_rule {
+    IMD_DIRECTION_TURNS,   /* the default: the input's turning points, from the record */
+    IMD_DIRECTION_PREVIOUS /* the seed's: each reading against the previous (imd_curve_input) */
+} imd_direction_rule;
+
+/* The turning-point rule (docs/calib.md).  Each reading is inverted on both
+ * branches; their midpoint m follows the input, but jumps by the loop's width
+ * at every branch change, onward, so that the input's turns are the extremes
+ * of m.  A turn is confirmed when m falls back from its running extreme by
+ * more than tau (its own hysteresis: a few times the noise of m, estimated as
+ * the record goes, or two converter steps); the turn is then placed at the
+ * extreme and the readings from there on take the other branch.  Decisions
+ * wait for a lookahead window: a reading is final `window - 1` readings
+ * later, and memory is the window's, whatever the record's length. */
+#define IMD_SERIES_ORDERS 7
+
+typedef struct imd_series {
+    const imd_curve *curve;
+    imd_direction_rule rule;
+    imd_hysteresis seed;  /* IMD_DIRECTION_PREVIOUS */
+    size_t window;        /* a power of 2; 1 for the seed's rule */
+    double *out;          /* each reading's output (NAN: none) */
+    double *r, *f;        /* it on the rising and the falling branch (NAN: outside); for
+                             IMD_DIRECTION_PREVIOUS, r is the seed's answer */
+    signed char *branch;  /* IMD_RISING, IMD_FALLING, or -1: not known (the mean of both) */
+    unsigned char *blind; /* 1: the noise hides the loop there: the seed's rule's branch */
+    signed char *seed_branch; /* the branch the seed's rule gives each reading */
+    uint64_t pushed, judged, popped;
+    int direction;        /* of the open segment; -1 before the first turn */
+    int have_m;           /* a value of m has been judged */
+    double ext, lo, hi;   /* the running extreme of m (lo and hi before the first turn) */
+    uint64_t ext_k, lo_k, hi_k; /* their readings */
+    uint64_t seg_k;       /* where the last placed turn put the change of branch */
+    int pending;          /* the direction of a turn found but not yet placed, or -1 */
+    uint64_t pending_j;   /* the extreme of m it was found at */
+    uint64_t turns;       /* turns placed */
+    double step_in;       /* a converter step in the curve's input units */
+    double mh[16];        /* the last values of m, for the differences */
+    double spread[IMD_SERIES_ORDERS];  /* medians of |difference| of order 2 to 8 */
+    uint64_t nm;          /* values of m seen */
+    double sigma;         /* the noise of m */
+} imd_series;
+
+/* `step_out` is one converter step in the curve's output units (the
+ * acquisition table's scale times curve_per_volt); `window` is rounded up to
+ * a power of 2 (the seed's rule needs none: 1). */
+imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule rule,
+                           size_t window, double step_out, imd_err *err);
+void imd_series_free(imd_series *s);
+/* The next reading's output in the curve's units, or NAN for a reading that
+ * has none (missing, saturated): it is skipped by the rule. */
+void imd_series_push(imd_series *s, double out);
+/* The record has ended: decide its last readings. */
+void imd_series_end(imd_series *s);
+/* 1 when the oldest reading not yet taken is final (all of them when the
+ * record has ended: `end`). */
+int imd_series_ready(const imd_series *s, int end);
+/* Take it: its input (NAN when none, or outside its branch); returns 0, or 1
+ * when the reading had an output but it lies outside the branch (flag R). */
+int imd_series_pop(imd_series *s, double *in);
 
 #endif

@@ -1,0 +1,342 @@
+/* calib's two hysteresis rules measured on synthetic drops with known truth
+ * (docs/calib.md, "Measured"): synth's codes of six motions, four levels of
+ * noise and three seeds, converted by the turning-point rule and by the
+ * seed's, each against the true inputs; the floor is the inversion on the
+ * branch synth really used.  The whole table is printed; the bounds asserted
+ * are the goals (gyros within 1.5 times the floor, accelerometers 1.2) on the
+ * count of cases where they were met, and on the others the worst ratio seen,
+ * so that a change that loses ground fails.  Then the rule's edge cases:
+ * missing, saturated and out-of-range readings, the first readings, a record
+ * that never reverses, one that never moves, and the seed's rule unchanged. */
+#include <stdlib.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "imd_synth.h"
+#include "imd_test.h"
+
+typedef struct motion_case {
+    const char *name;
+    double phi_amp, phi_hz, theta_amp, theta_hz, psi_rate; /* deg, Hz, deg, Hz, deg/s */
+} motion_case;
+
+static const motion_case motions[] = {
+    {"demo", 8, 0.2, 5, 0.19, 3},       /* drops/demo/synth.ini's */
+    {"slow", 12, 0.08, 8, 0.07, 0},     /* slow swings */
+    {"fast", 6, 0.9, 4, 0.8, 0},        /* fast swings */
+    {"spin", 8, 0.2, 5, 0.19, 60},      /* drop 25's spin */
+    {"small", 1.5, 0.2, 1, 0.25, 0.5},  /* small amplitudes */
+    {"large", 25, 0.3, 18, 0.27, 10},   /* large amplitudes */
+};
+enum { NMOTIONS = sizeof motions / sizeof motions[0], NNOISES = 4, NSEEDS = 3, NCH = 6 };
+static const double noises_mV[NNOISES] = {0, 0.6, 1.5, 3}; /* at the converter's input */
+static const char *const chname[NCH] = {"p", "q", "r", "ax", "ay", "az"};
+
+typedef struct result {
+    double floor, seed, turns; /* rms errors, in the curve's input units */
+} result;
+
+/* One case: the three rms errors of each inertial channel over the seeds.
+ * `input_noise`: the demo drop's noise on the sensors' inputs as well, which
+ * in synth's model switches the branch itself. */
+static void measure(const imd_calib_set *set, const imd_layout *layout, const imd_kin_config *drop,
+                    const motion_case *mc, double noise_mV, int input_noise, result r[NCH])
+{
+    double sum[NCH][3] = {{0}};
+    long n[NCH] = {0};
+    imd_err err = {0};
+    for (int seed = 1; seed <= NSEEDS; seed++) {
+        imd_synth_config cfg;
+        memset(&cfg, 0, sizeof cfg);
+        const double deg = M_PI / 180;
+        cfg.seed = (unsigned long)seed;
+        cfg.motion.phi_amp = mc->phi_amp * deg;
+        cfg.motion.phi_hz = mc->phi_hz;
+        cfg.motion.theta_amp = mc->theta_amp * deg;
+        cfg.motion.theta_hz = mc->theta_hz;
+        cfg.motion.psi_rate = mc->psi_rate * deg;
+        cfg.motion.z0 = drop->z0;
+        cfg.motion.drift_X = 0.5;
+        cfg.motion.drift_Y = 0.3;
+        cfg.motion.descent = 6.5;
+        cfg.motion.descent_tau = 1.5;
+        for (int k = 0; k < IMD_KIN_NCH; k++) {
+            cfg.adc_noise_V[k] = noise_mV * 1e-3;
+            if (input_noise && k < 6)
+                cfg.noise[k] = k < 3 ? 0.001 : 0.01; /* drops/demo/synth.ini's */
+        }
+        imd_synth_truth tr;
+        CHECK_INT(imd_synth_make(&cfg, drop, layout, set, &tr, &err), IMD_OK);
+        if (err.status)
+            return;
+        for (int c = 0; c < NCH; c++) {
+            int ch = imd_layout_channel(layout, chname[c]), mux = layout->mux[ch];
+            const imd_sensor *sen = imd_calib_sensor((imd_calib_set *)set, chname[c]);
+            double step = set->mV_per_code[mux] * 1e-3 * sen->curve_per_volt;
+            imd_series rule[2];
+            CHECK_INT(imd_series_init(&rule[0], &sen->curve, IMD_DIRECTION_PREVIOUS, 1, step, &err), 0);
+            CHECK_INT(imd_series_init(&rule[1], &sen->curve, IMD_DIRECTION_TURNS, 1024,
+                                      step, &err), 0);
+            double *v[3];
+            for (int k = 0; k < 3; k++)
+                v[k] = malloc(tr.frames * sizeof(double));
+            uint64_t got[2] = {0, 0};
+            for (uint64_t i = 0; i <= tr.frames; i++) {
+                if (i < tr.frames) {
+                    uint64_t at = i * (uint64_t)layout->nchannels + (uint64_t)ch;
+                    int code = tr.codes[at], b = tr.branch[at];
+                    double out = code == 0 || code == 4095
+                                     ? NAN
+                                     : imd_calib_volts(set, mux, code) * sen->curve_per_volt;
+                    v[0][i] = NAN; /* the floor: the branch synth used */
+                    if (!isnan(out) && b >= 0)
+                        imd_branch_input(&sen->curve.branch[b], out, &v[0][i]);
+                    for (int k = 0; k < 2; k++)
+                        imd_series_push(&rule[k], out);
+                } else {
+                    imd_series_end(&rule[1]);
+                }
+                for (int k = 0; k < 2; k++)
+                    while (imd_series_ready(&rule[k], i == tr.frames))
+                        imd_series_pop(&rule[k], &v[1 + k][got[k]++]);
+            }
+            CHECK(got[0] == tr.frames && got[1] == tr.frames);
+            /* over the readings all three convert (synth's first reading takes its
+             * branch from an input of 0 before the record: a convention, kept) */
+            for (uint64_t i = 0; i < tr.frames; i++) {
+                double truth = tr.input[c][i] / sen->per_curve_input;
+                if (isnan(v[0][i]) || isnan(v[1][i]) || isnan(v[2][i]))
+                    continue;
+                for (int k = 0; k < 3; k++)
+                    sum[c][k] += (v[k][i] - truth) * (v[k][i] - truth);
+                n[c]++;
+            }
+            for (int k = 0; k < 3; k++)
+                free(v[k]);
+            imd_series_free(&rule[0]);
+            imd_series_free(&rule[1]);
+        }
+        imd_synth_free(&tr);
+    }
+    for (int c = 0; c < NCH; c++) {
+        CHECK(n[c] > NSEEDS * 300);
+        r[c].floor = sqrt(sum[c][0] / (double)n[c]);
+        r[c].seed = sqrt(sum[c][1] / (double)n[c]);
+        r[c].turns = sqrt(sum[c][2] / (double)n[c]);
+    }
+}
+
+/* The table (docs/calib.md prints it) and its bounds. */
+static void test_table(const imd_calib_set *set, const imd_layout *layout,
+                       const imd_kin_config *drop, int input_noise)
+{
+    printf("\n%s noise: rms error over the floor (the true branch), by the seed's rule | by turns\n",
+           input_noise ? "converter's and the demo's sensor-input" : "converter's input");
+    printf("| motion | mV |");
+    for (int c = 0; c < NCH; c++)
+        printf(" %s floor | seed | turns |", chname[c]);
+    printf("\n");
+    int met[2] = {0, 0}, cases[2] = {0, 0};
+    double worst[NCH] = {0}, worst_vs_seed[NCH] = {0}, sum_turns[2] = {0, 0}, sum_seed[2] = {0, 0};
+    for (int mi = 0; mi < NMOTIONS; mi++)
+        for (int ni = 0; ni < NNOISES; ni++) {
+            result r[NCH];
+            measure(set, layout, drop, &motions[mi], noises_mV[ni], input_noise, r);
+            printf("| %s | %.1f |", motions[mi].name, noises_mV[ni]);
+            for (int c = 0; c < NCH; c++) {
+                double seed = r[c].seed / r[c].floor, turns = r[c].turns / r[c].floor;
+                int gyro = c < 3;
+                printf(" %.3g | %.2f | %.2f |", r[c].floor, seed, turns);
+                cases[!gyro]++;
+                met[!gyro] += turns <= (gyro ? 1.5 : 1.2);
+                sum_turns[!gyro] += turns;
+                sum_seed[!gyro] += seed;
+                worst[c] = fmax(worst[c], turns);
+                worst_vs_seed[c] = fmax(worst_vs_seed[c], r[c].turns / r[c].seed);
+            }
+            printf("\n");
+        }
+    printf("goals met: gyros %d of %d, accelerometers %d of %d; mean ratio, turns against the seed's:"
+           " gyros %.2f against %.2f, accelerometers %.2f against %.2f\n",
+           met[0], cases[0], met[1], cases[1], sum_turns[0] / cases[0], sum_seed[0] / cases[0],
+           sum_turns[1] / cases[1], sum_seed[1] / cases[1]);
+    printf("worst over the floor:");
+    for (int c = 0; c < NCH; c++)
+        printf(" %s %.2f", chname[c], worst[c]);
+    printf("; worst over the seed's rule:");
+    for (int c = 0; c < NCH; c++)
+        printf(" %s %.2f", chname[c], worst_vs_seed[c]);
+    printf("\n");
+    /* the bounds: as measured (docs/calib.md), with a little room */
+    if (!input_noise) {
+        CHECK(met[0] >= 59);
+        CHECK(met[1] >= 55);
+        static const double most[NCH] = {1.65, 2.25, 4.1, 2.1, 1.1, 6.1};
+        static const double most_vs_seed[NCH] = {1.0, 1.0, 1.0, 1.0, 1.08, 1.45};
+        for (int c = 0; c < NCH; c++) {
+            CHECK(worst[c] <= most[c]);
+            CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
+        }
+    } else {
+        static const double most_vs_seed[NCH] = {1.0, 1.0, 1.02, 1.0, 1.15, 1.2};
+        for (int c = 0; c < NCH; c++)
+            CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
+    }
+    /* the gyros: the rule's whole purpose (measured 0.25 and 0.54 of the seed's) */
+    CHECK(sum_turns[0] < (input_noise ? 0.6 : 0.3) * sum_seed[0]);
+    CHECK(sum_turns[1] < sum_seed[1]);
+}
+
+/* ---- the edge cases, on the shipped x gyro ---------------------------------------------- */
+
+/* Push outputs (NAN: no reading) through a series to its end; the inputs. */
+static void run(const imd_curve *c, imd_direction_rule rule, const double *out, int n, double *in,
+                int *outside)
+{
+    imd_series s;
+    imd_err err = {0};
+    CHECK_INT(imd_series_init(&s, c, rule, 0, 1.218, &err), IMD_OK);
+    int got = 0;
+    for (int i = 0; i <= n; i++) {
+        if (i < n)
+            imd_series_push(&s, out[i]);
+        else
+            imd_series_end(&s);
+        while (imd_series_ready(&s, i == n)) {
+            outside[got] = imd_series_pop(&s, &in[got]);
+            got++;
+        }
+    }
+    CHECK_INT(got, n);
+    imd_series_free(&s);
+}
+
+enum { N = 600 };
+
+static void test_edges(const imd_curve *c)
+{
+    static double out[N], in[N], x[N], back[N];
+    static int dir[N], outside[N];
+    /* a 0.2 Hz swing of 150 deg/s at 10 Hz, forward through the curve */
+    int d = -1;
+    double prev = 0;
+    for (int i = 0; i < N; i++) {
+        x[i] = 150 * sin(2 * M_PI * 0.02 * i + 0.3);
+        imd_curve_output(c, &d, prev, x[i], &out[i]);
+        dir[i] = d;
+        prev = x[i];
+        out[i] = round(out[i] / 1.218) * 1.218; /* a converter step of 1.218 mV */
+    }
+    /* quantised but noise-free, the turning points are found to the reading: every
+     * reading but synth's first (no earlier input) on the branch the curve used */
+    run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    int wrong = 0;
+    for (int i = 1; i < N; i++) {
+        double want;
+        imd_branch_input(&c->branch[dir[i]], out[i], &want);
+        wrong += in[i] != want;
+    }
+    CHECK_INT(wrong, 0);
+    /* the first readings, rising into the first turn: the rising branch */
+    imd_branch_input(&c->branch[IMD_RISING], out[0], &back[0]);
+    CHECK(in[0] == back[0]);
+
+    /* missing and saturated readings (NAN) are skipped: gaps, the others the same */
+    memcpy(back, out, sizeof out);
+    for (int i = 100; i < 110; i++)
+        back[i] = NAN;
+    back[300] = NAN;
+    static double in2[N];
+    run(c, IMD_DIRECTION_TURNS, back, N, in2, outside);
+    int same = 0, gaps = 0;
+    for (int i = 0; i < N; i++) {
+        if (isnan(back[i]))
+            gaps += isnan(in2[i]) && outside[i] == 0;
+        else
+            same += in2[i] == in[i];
+    }
+    CHECK_INT(gaps, 11);
+    CHECK_INT(same, N - 11);
+
+    /* an output beyond both branches: flagged outside, not extrapolated; its
+     * neighbours are unaffected */
+    memcpy(back, out, sizeof out);
+    back[200] = -5000;
+    run(c, IMD_DIRECTION_TURNS, back, N, in2, outside);
+    CHECK(isnan(in2[200]) && outside[200] == 1);
+    CHECK(in2[199] == in[199] && in2[201] == in[201]);
+
+    /* a record that never reverses (a ramp up): all on the rising branch */
+    for (int i = 0; i < N; i++) {
+        double ramp = -250 + 500.0 * i / N, o;
+        imd_branch_output(&c->branch[IMD_RISING], ramp, &o);
+        back[i] = round(o / 1.218) * 1.218;
+    }
+    run(c, IMD_DIRECTION_TURNS, back, N, in2, outside);
+    wrong = 0;
+    for (int i = 0; i < N; i++) {
+        double want;
+        imd_branch_input(&c->branch[IMD_RISING], back[i], &want);
+        wrong += in2[i] != want;
+    }
+    CHECK_INT(wrong, 0);
+
+    /* a record that never moves: no direction can be known, the mean of both */
+    for (int i = 0; i < N; i++)
+        back[i] = -600.0;
+    run(c, IMD_DIRECTION_TURNS, back, N, in2, outside);
+    double a, b;
+    imd_branch_input(&c->branch[IMD_RISING], -600, &a);
+    imd_branch_input(&c->branch[IMD_FALLING], -600, &b);
+    CHECK_NEAR(in2[0], 0.5 * (a + b), 0);
+    CHECK_NEAR(in2[N - 1], 0.5 * (a + b), 0);
+
+    /* records shorter than the lookahead, down to one reading */
+    run(c, IMD_DIRECTION_TURNS, out, 1, in2, outside);
+    CHECK(!isnan(in2[0]));
+    run(c, IMD_DIRECTION_TURNS, out, 30, in2, outside);
+    CHECK(!isnan(in2[29]));
+
+    /* the seed's rule through a series is imd_curve_input's, to the bit, gaps and all */
+    memcpy(back, out, sizeof out);
+    for (int i = 100; i < 110; i++)
+        back[i] = NAN;
+    run(c, IMD_DIRECTION_PREVIOUS, back, N, in2, outside);
+    imd_hysteresis h;
+    imd_hysteresis_init(&h);
+    wrong = 0;
+    for (int i = 0; i < N; i++) {
+        double want = NAN;
+        if (!isnan(back[i]))
+            imd_curve_input(c, &h, back[i], &want);
+        wrong += memcmp(&want, &in2[i], sizeof want) != 0 && !(isnan(want) && isnan(in2[i]));
+    }
+    CHECK_INT(wrong, 0);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    imd_err err = {0};
+    imd_calib_set set;
+    imd_layout layout;
+    imd_kin_config drop;
+    if (imd_calib_read(&set, IMD_CALIB_DIR "/accel-pre-gyro-post.ini", &err) ||
+        imd_layout_read(&layout, IMD_CALIB_DIR "/f8-layout.ini", &err) ||
+        imd_kin_config_read(&drop, IMD_SOURCE_DIR "/drops/demo/demo.ini", &err)) {
+        fprintf(stderr, "%s:%ld: %s\n", err.file, err.line, err.msg);
+        return 1;
+    }
+    /* synth's key for the converter's noise */
+    imd_synth_config cfg;
+    const char *file = imd_test_file("imd_test_synth.ini", "[sensors]\nadc_noise_r_mV = 0.6\n");
+    CHECK_INT(imd_synth_config_read(&cfg, file, &err), IMD_OK);
+    CHECK_NEAR(cfg.adc_noise_V[IMD_KIN_R], 0.0006, 1e-15);
+    CHECK_NEAR(cfg.adc_noise_V[IMD_KIN_P], 0, 0);
+
+    test_edges(&imd_calib_sensor(&set, "p")->curve);
+    test_table(&set, &layout, &drop, 0);
+    test_table(&set, &layout, &drop, 1);
+    imd_calib_free(&set);
+    return TEST_REPORT();
+}
