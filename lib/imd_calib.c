@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include <gsl/gsl_fit.h>
 
@@ -79,10 +80,13 @@ static int handle(void *user, const char *section, const char *name, const char 
     if (!s)
         return fail(ctx, "too many channels, or a name too long", section, name);
     double x;
-    if (strcmp(name, "column") == 0) {
-        snprintf(s->column, sizeof s->column, "%s", value);
-    } else if (strcmp(name, "column2") == 0) {
-        snprintf(s->column2, sizeof s->column2, "%s", value);
+    if (strcmp(name, "column") == 0 || strcmp(name, "column2") == 0) {
+        int second = name[6] == '2';
+        char *col = second ? s->column2 : s->column;
+        if (strlen(value) >= sizeof s->column)
+            return fail(ctx, "a column name of 48 characters or more", section, name);
+        snprintf(col, sizeof s->column, "%s", value);
+        *(second ? &s->column2_line : &s->column_line) = ctx->line;
     } else if (strcmp(name, "curve") == 0 || strcmp(name, "linear") == 0) {
         s->kind = name[0] == 'c' ? IMD_SENSOR_CURVE : IMD_SENSOR_LINEAR;
         if (join_path(s->file, sizeof s->file, ctx->dir, value) != 0)
@@ -179,6 +183,39 @@ done:
     return st;
 }
 
+/* The columns a set writes: names of letters, digits and _ (docs/formats.md:
+ * a name carries its unit), each written once, and neither t_s nor flags,
+ * which the stream has already. */
+static imd_status check_columns(const imd_calib_set *set, imd_err *err)
+{
+    for (int i = 0; i < set->nsensors; i++)
+        for (int k = 0; k < 2; k++) {
+            const imd_sensor *x = &set->sensor[i];
+            const char *col = k ? x->column2 : x->column, *key = k ? "column2" : "column";
+            long line = k ? x->column2_line : x->column_line;
+            if (!col[0])
+                continue;
+            if (col[strspn(col, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_")])
+                return imd_err_set(err, IMD_EINPUT, set->path, line,
+                                   "[channel %s] %s: '%s' is not a column name (letters, digits, _)",
+                                   x->channel, key, col);
+            if (strcmp(col, "t_s") == 0 || strcmp(col, "flags") == 0)
+                return imd_err_set(err, IMD_EINPUT, set->path, line,
+                                   "[channel %s] %s: '%s' is a column calib passes through",
+                                   x->channel, key, col);
+            for (int j = 0; j <= i; j++)
+                for (int l = 0; l < 2; l++) {
+                    const imd_sensor *y = &set->sensor[j];
+                    if ((j == i && l >= k) || strcmp(col, l ? y->column2 : y->column) != 0)
+                        continue;
+                    return imd_err_set(err, IMD_EINPUT, set->path, line,
+                                       "[channel %s] %s: '%s' is written by [channel %s] already",
+                                       x->channel, key, col, y->channel);
+                }
+        }
+    return IMD_OK;
+}
+
 imd_status imd_calib_read(imd_calib_set *set, const char *path, imd_err *err)
 {
     memset(set, 0, sizeof *set);
@@ -200,6 +237,8 @@ imd_status imd_calib_read(imd_calib_set *set, const char *path, imd_err *err)
         s = imd_err_set(err, IMD_EINPUT, path, 0, "missing key [acquisition] table");
     if (!s)
         s = read_daq(set, ctx.daq, err);
+    if (!s)
+        s = check_columns(set, err);
     for (int i = 0; !s && i < set->nsensors; i++) {
         imd_sensor *x = &set->sensor[i];
         if (!x->column[0])
@@ -285,24 +324,37 @@ imd_status imd_channel_map_read(const imd_in *in, imd_channel_map *map, imd_err 
     if (!names || !mux)
         return imd_err_set(err, IMD_EINPUT, in->name, 0,
                            "no '#@ channels' and '#@ mux' metadata: not a stream from decode");
-    char copy[1024];
-    snprintf(copy, sizeof copy, "%s", names);
-    for (char *save, *t = strtok_r(copy, " ", &save); t; t = strtok_r(NULL, " ", &save)) {
-        if (map->n == IMD_MAX_CHANNELS || strlen(t) >= IMD_NAME_MAX)
-            return imd_err_set(err, IMD_EINPUT, in->name, 0, "'#@ channels': too many or too long");
-        snprintf(map->name[map->n++], IMD_NAME_MAX, "%s", t);
+    for (const char *t = names + strspn(names, " "); *t; t += strspn(t, " ")) {
+        size_t len = strcspn(t, " ");
+        if (map->n == IMD_MAX_CHANNELS || len >= IMD_NAME_MAX)
+            return imd_err_set(err, IMD_EINPUT, in->name, 0,
+                               "'#@ channels': more than %d channels, or a name of %d characters or more",
+                               IMD_MAX_CHANNELS, IMD_NAME_MAX);
+        memcpy(map->name[map->n], t, len);
+        map->name[map->n][len] = '\0';
+        for (int i = 0; i < map->n; i++)
+            if (strcmp(map->name[i], map->name[map->n]) == 0)
+                return imd_err_set(err, IMD_EINPUT, in->name, 0, "'#@ channels' names '%s' twice",
+                                   map->name[i]);
+        map->n++;
+        t += len;
     }
+    if (map->n == 0)
+        return imd_err_set(err, IMD_EINPUT, in->name, 0, "'#@ channels' names no channel");
     const char *p = mux;
     for (int i = 0; i < map->n; i++) {
         char *end;
         long m = strtol(p, &end, 10);
         if (end == p || m < 0 || m >= IMD_MUX_MAX)
             return imd_err_set(err, IMD_EINPUT, in->name, 0,
-                               "'#@ mux' does not give a multiplexer channel for each of '%s'",
-                               names);
+                               "'#@ mux' does not give a multiplexer channel 0-%d for each of the %d channels",
+                               IMD_MUX_MAX - 1, map->n);
         map->mux[i] = (int)m;
         p = end;
     }
+    if (p[strspn(p, " ")])
+        return imd_err_set(err, IMD_EINPUT, in->name, 0,
+                           "'#@ mux' gives more multiplexer channels than '#@ channels' names");
     for (int i = 0; i < map->n; i++) {
         char col[IMD_NAME_MAX + 8];
         snprintf(col, sizeof col, "%s_code", map->name[i]);
@@ -329,7 +381,10 @@ int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err)
         return -1;
     if (missing)
         return 0;
-    if (x != floor(x) || x < 0 || x > 4095) {
+    /* decimal digits, and at most a fraction of zeros: not hex, not an exponent */
+    size_t digits = strspn(s, "0123456789");
+    int decimal = digits > 0 && (!s[digits] || (s[digits] == '.' && !s[digits + 1 + strspn(s + digits + 1, "0")]));
+    if (!decimal || x != floor(x) || x < 0 || x > 4095) {
         imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
                     "column '%s': '%s' is not a code 0-4095", in->cols[col], in->fields[col]);
         return -1;
@@ -343,11 +398,65 @@ static int saturated(int code)
     return code == 0 || code == 4095;
 }
 
+/* A flags cell of a codes stream: channels of the stream, each with letters
+ * decode sets (docs/formats.md); anything else is refused, not carried. */
+static int flags_known(const imd_flagset *f, const imd_channel_map *map, char *why, size_t size)
+{
+    for (int i = 0; i < f->n; i++) {
+        int c = 0;
+        while (c < map->n && strcmp(map->name[c], f->channel[i]) != 0)
+            c++;
+        if (c == map->n) {
+            snprintf(why, size, "no channel '%s' in '#@ channels'", f->channel[i]);
+            return -1;
+        }
+        if (!f->letters[i][0]) {
+            snprintf(why, size, "'%s:' has no letters", f->channel[i]);
+            return -1;
+        }
+        for (const char *l = f->letters[i]; *l; l++)
+            if (!strchr(IMD_CODES_FLAGS, *l)) {
+                snprintf(why, size, "'%c' of '%s' is not a letter of decode's (%s)", *l,
+                         f->channel[i], IMD_CODES_FLAGS);
+                return -1;
+            }
+    }
+    return 0;
+}
+
+static int has_flag(const imd_flagset *f, const char *channel, char letter)
+{
+    for (int i = 0; i < f->n; i++)
+        if (strcmp(f->channel[i], channel) == 0)
+            return strchr(f->letters[i], letter) != NULL;
+    return 0;
+}
+
+/* The flags cell of the current row (none: empty), checked. */
+static imd_status read_flags(const imd_in *in, int col, const imd_channel_map *map,
+                             imd_flagset *f, imd_err *err)
+{
+    char why[160];
+    f->n = 0;
+    if (col < 0)
+        return IMD_OK;
+    if (imd_flags_parse(f, in->fields[col]) != 0)
+        snprintf(why, sizeof why, "not CHANNEL:LETTERS ...");
+    else if (flags_known(f, map, why, sizeof why) == 0)
+        return IMD_OK;
+    return imd_err_set(err, IMD_EINPUT, in->name, in->row_line, "flags: '%s': %s",
+                       in->fields[col], why);
+}
+
 imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, const char *channel,
                                 double *volts, long *n, imd_err *err)
 {
     imd_in in;
     imd_channel_map map;
+    /* a device never ends (/dev/zero was read into memory for ever) */
+    struct stat st;
+    if (path && stat(path, &st) == 0 && (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)))
+        return imd_err_set(err, IMD_EINPUT, path, 0, "a device, not a ground-run codes stream");
     imd_status s = imd_in_open(&in, path, err);
     if (s)
         return s;
@@ -370,10 +479,11 @@ imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, cons
             goto done;
         }
         imd_flagset f;
-        if (flags_col >= 0 && imd_flags_parse(&f, in.fields[flags_col]) == 0 && f.n)
-            for (int i = 0; i < f.n; i++)
-                if (strcmp(f.channel[i], channel) == 0)
-                    got = 0;
+        if ((s = read_flags(&in, flags_col, &map, &f, err)) != IMD_OK)
+            goto done;
+        for (int i = 0; i < f.n; i++)
+            if (strcmp(f.channel[i], channel) == 0)
+                got = 0;
         if (got && !saturated(code)) {
             sum += imd_calib_volts(set, map.mux[c], code);
             (*n)++;
@@ -390,13 +500,110 @@ done:
     return s;
 }
 
+/* A row waiting for its curve channels' branches (the turning-point rule
+ * decides a reading a window of readings later). */
+typedef struct row_slot {
+    char *text;      /* the cells passed through, each with its NUL */
+    size_t cap;
+    imd_flagset flags;
+    signed char state[IMD_MAX_CHANNELS]; /* 0 a reading, 1 missing, 2 saturated */
+    double v[IMD_MAX_CHANNELS], v2[IMD_MAX_CHANNELS]; /* channels without a curve */
+} row_slot;
+
+enum { ROW_READING = 0, ROW_MISSING, ROW_SATURATED };
+
+typedef struct calib_run {
+    const imd_calib_set *set;
+    const imd_channel_map *map;
+    imd_sensor *sensor[IMD_MAX_CHANNELS];
+    imd_series series[IMD_MAX_CHANNELS];
+    int nseries;
+    row_slot *slot;
+    size_t nslot;
+    uint64_t rows_in, rows_out;
+    size_t npass;
+    imd_out *out;
+    imd_calib_stats *stats;
+} calib_run;
+
+/* Write the oldest waiting row: its cells passed through, every channel's
+ * value(s), and the flags with calib's X and R. */
+static void write_row(calib_run *r)
+{
+    row_slot *w = &r->slot[r->rows_out++ % r->nslot];
+    const char *t = w->text;
+    for (size_t i = 0; i < r->npass; i++) {
+        imd_out_text(r->out, t);
+        t += strlen(t) + 1;
+    }
+    for (int c = 0; c < r->map->n; c++) {
+        const imd_sensor *sen = r->sensor[c];
+        double v = w->v[c], v2 = w->v2[c];
+        if (sen->kind == IMD_SENSOR_CURVE) {
+            double in;
+            int outside = imd_series_pop(&r->series[c], &in);
+            v = v2 = NAN;
+            if (w->state[c] == ROW_READING) {
+                if (outside) {
+                    r->stats->range[c]++;
+                    imd_flags_add(&w->flags, r->map->name[c], 'R');
+                } else {
+                    r->stats->converted[c]++;
+                    v = in * sen->per_curve_input;
+                    if (sen->column2[0])
+                        v2 = v * sen->column2_per_unit;
+                }
+            }
+        }
+        imd_out_double(r->out, v);
+        if (sen->column2[0])
+            imd_out_double(r->out, v2);
+    }
+    char cell[IMD_MAX_CHANNELS * (2 * IMD_NAME_MAX + 2) + 1];
+    imd_flags_write(&w->flags, (char(*)[IMD_NAME_MAX])r->map->name, r->map->n, cell, sizeof cell);
+    if (strpbrk(cell, "MSXR"))
+        r->stats->flagged_rows++;
+    if (cell[0])
+        imd_out_text(r->out, cell);
+    else
+        imd_out_missing(r->out);
+    imd_out_end_row(r->out);
+}
+
+/* Write the rows whose every curve reading is decided (all of them at the end). */
+static void write_ready(calib_run *r, int end)
+{
+    while (r->rows_out < r->rows_in) {
+        int ready = 1;
+        for (int c = 0; c < r->map->n; c++)
+            if (r->sensor[c]->kind == IMD_SENSOR_CURVE && !imd_series_ready(&r->series[c], end))
+                ready = 0;
+        if (!ready)
+            break;
+        write_row(r);
+    }
+}
+
+static void run_free(calib_run *r)
+{
+    for (int c = 0; c < r->nseries; c++)
+        imd_series_free(&r->series[c]);
+    for (size_t i = 0; r->slot && i < r->nslot; i++)
+        free(r->slot[i].text);
+    free(r->slot);
+}
+
 imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_in *in,
-                            imd_out *out, imd_calib_stats *stats, imd_err *err)
+                            imd_out *out, imd_direction_rule rule, imd_calib_stats *stats,
+                            imd_err *err)
 {
     memset(stats, 0, sizeof *stats);
-    imd_sensor *sensor[IMD_MAX_CHANNELS];
+    calib_run r = {.set = set, .map = map, .out = out, .stats = stats};
+    imd_status st = IMD_OK;
+    int *pass = NULL;
+    const char **names = NULL;
     for (int c = 0; c < map->n; c++) {
-        if (!(sensor[c] = imd_calib_sensor(set, map->name[c])))
+        if (!(r.sensor[c] = imd_calib_sensor(set, map->name[c])))
             return imd_err_set(err, IMD_EINPUT, set->path, 0,
                                "no [channel %s] for the stream's channel '%s'", map->name[c],
                                map->name[c]);
@@ -405,81 +612,137 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
                                "the acquisition table has no multiplexer channel %d (%s)",
                                map->mux[c], map->name[c]);
     }
+    /* each curve channel's series; rows wait as long as the series' window */
+    size_t window = 1;
+    for (int c = 0; c < map->n; c++, r.nseries = c) {
+        if (r.sensor[c]->kind != IMD_SENSOR_CURVE)
+            continue;
+        double step = set->mV_per_code[map->mux[c]] * 1e-3 * r.sensor[c]->curve_per_volt;
+        if ((st = imd_series_init(&r.series[c], &r.sensor[c]->curve, rule, IMD_CALIB_WINDOW,
+                                  step, err)) != IMD_OK) {
+            r.nseries = c;
+            goto done;
+        }
+        if (r.series[c].window > window)
+            window = r.series[c].window;
+    }
+    r.nseries = map->n;
+    r.nslot = window;
+    r.slot = calloc(r.nslot, sizeof *r.slot);
     /* the header: the columns passed through, then the physical ones, then flags */
     int flags_col = imd_in_col(in, "flags");
-    int pass[64], npass = 0;
-    const char *names[64 + 2 * IMD_MAX_CHANNELS + 1];
+    pass = malloc((in->ncols + 1) * sizeof *pass);
+    names = malloc((in->ncols + 2 * (size_t)map->n + 1) * sizeof *names);
+    if (!r.slot || !pass || !names) {
+        st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        goto done;
+    }
     size_t nnames = 0;
-    for (size_t i = 0; i < in->ncols && npass < 64; i++) {
+    for (size_t i = 0; i < in->ncols; i++) {
         int is_code = 0;
         for (int c = 0; c < map->n; c++)
             is_code |= map->col[c] == (int)i;
         if (!is_code && (int)i != flags_col) {
-            pass[npass++] = (int)i;
+            pass[r.npass++] = (int)i;
             names[nnames++] = in->cols[i];
         }
     }
     for (int c = 0; c < map->n; c++) {
-        names[nnames++] = sensor[c]->column;
-        if (sensor[c]->column2[0])
-            names[nnames++] = sensor[c]->column2;
+        for (size_t i = 0; i < r.npass; i++)
+            if (strcmp(names[i], r.sensor[c]->column) == 0 ||
+                strcmp(names[i], r.sensor[c]->column2) == 0) {
+                st = imd_err_set(err, IMD_EINPUT, set->path, 0,
+                                 "[channel %s] writes column '%s', which the stream has already",
+                                 map->name[c], names[i]);
+                goto done;
+            }
+        names[nnames++] = r.sensor[c]->column;
+        if (r.sensor[c]->column2[0])
+            names[nnames++] = r.sensor[c]->column2;
     }
     names[nnames++] = "flags";
     imd_out_header(out, names, nnames);
 
-    imd_hysteresis h[IMD_MAX_CHANNELS];
-    for (int c = 0; c < map->n; c++)
-        imd_hysteresis_init(&h[c]);
-    char order[IMD_MAX_CHANNELS][IMD_NAME_MAX], cell[512];
-    memcpy(order, map->name, sizeof order);
     int row, t_col = imd_in_col(in, "t_s"), have_t = 0;
     double t_prev = 0;
     while ((row = imd_in_row(in, err)) > 0) {
         stats->rows++;
-        /* the hysteresis rule reads the series in time order: it must be one */
-        if (t_col >= 0 && imd_in_time_order(in, t_col, &t_prev, &have_t, err) != IMD_OK)
-            return err->status;
-        imd_flagset flags = {0};
-        if (flags_col >= 0 && imd_flags_parse(&flags, in->fields[flags_col]) != 0)
-            return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                               "flags: '%s' is not CHANNEL:LETTERS ...", in->fields[flags_col]);
-        for (int i = 0; i < npass; i++)
-            imd_out_text(out, in->fields[pass[i]]);
+        /* the hysteresis rules read the series in time order: it must be one */
+        if (t_col >= 0 && imd_in_time_order(in, t_col, &t_prev, &have_t, err) != IMD_OK) {
+            st = err->status;
+            goto done;
+        }
+        row_slot *w = &r.slot[r.rows_in % r.nslot];
+        if ((st = read_flags(in, flags_col, map, &w->flags, err)) != IMD_OK)
+            goto done;
+        /* the cells passed through, copied: the row waits */
+        size_t need = 0;
+        for (size_t i = 0; i < r.npass; i++)
+            need += strlen(in->fields[pass[i]]) + 1;
+        if (need > w->cap) {
+            char *g = realloc(w->text, need);
+            if (!g) {
+                st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+                goto done;
+            }
+            w->text = g;
+            w->cap = need;
+        }
+        for (size_t i = 0, at = 0; i < r.npass; i++) {
+            size_t len = strlen(in->fields[pass[i]]) + 1;
+            memcpy(w->text + at, in->fields[pass[i]], len);
+            at += len;
+        }
         for (int c = 0; c < map->n; c++) {
             int code, got = imd_code_cell(in, map->col[c], &code, err);
-            double v = NAN, v2 = NAN;
-            if (got < 0)
-                return err->status;
+            const imd_sensor *sen = r.sensor[c];
+            double out_curve = NAN;
+            w->v[c] = w->v2[c] = NAN;
+            if (got < 0) {
+                st = err->status;
+                goto done;
+            }
             if (!got) {
+                /* an empty cell is a missing reading, flagged as one if decode did not */
+                w->state[c] = ROW_MISSING;
                 stats->missing[c]++;
+                if (!has_flag(&w->flags, map->name[c], 'M'))
+                    imd_flags_add(&w->flags, map->name[c], 'M');
             } else if (saturated(code)) {
+                w->state[c] = ROW_SATURATED;
                 stats->saturated[c]++;
-                imd_flags_add(&flags, map->name[c], 'X');
+                imd_flags_add(&w->flags, map->name[c], 'X');
             } else {
+                w->state[c] = ROW_READING;
                 double volts = imd_calib_volts(set, map->mux[c], code);
-                if (imd_sensor_convert(sensor[c], &h[c], volts, &v, &v2) == IMD_CAL_RANGE) {
-                    stats->range[c]++;
-                    imd_flags_add(&flags, map->name[c], 'R');
+                if (sen->kind == IMD_SENSOR_CURVE) {
+                    out_curve = volts * sen->curve_per_volt;
                 } else {
+                    imd_sensor_convert(sen, NULL, volts, &w->v[c], &w->v2[c]);
                     stats->converted[c]++;
                 }
             }
-            imd_out_double(out, v);
-            if (sensor[c]->column2[0])
-                imd_out_double(out, v2);
+            if (sen->kind == IMD_SENSOR_CURVE)
+                imd_series_push(&r.series[c], out_curve);
         }
-        imd_flags_write(&flags, order, map->n, cell, sizeof cell);
-        if (strpbrk(cell, "MSXR"))
-            stats->flagged_rows++;
-        if (cell[0])
-            imd_out_text(out, cell);
-        else
-            imd_out_missing(out);
-        imd_out_end_row(out);
+        r.rows_in++;
+        write_ready(&r, 0);
     }
-    if (row < 0)
-        return err->status;
-    if (stats->rows == 0)
-        return imd_err_set(err, IMD_EINPUT, in->name, in->line, "no data rows after the header");
-    return IMD_OK;
+    if (row < 0) {
+        st = err->status;
+        goto done;
+    }
+    if (stats->rows == 0) {
+        st = imd_err_set(err, IMD_EINPUT, in->name, in->line, "no data rows after the header");
+        goto done;
+    }
+    for (int c = 0; c < map->n; c++)
+        if (r.sensor[c]->kind == IMD_SENSOR_CURVE)
+            imd_series_end(&r.series[c]);
+    write_ready(&r, 1);
+done:
+    free(pass);
+    free(names);
+    run_free(&r);
+    return st;
 }

@@ -24,6 +24,7 @@ typedef struct imd_sensor {
     char channel[IMD_NAME_MAX];
     char column[48];         /* the output column, with its unit */
     char column2[48];        /* a second column (dp in Pa), or "" */
+    long column_line, column2_line; /* where the set names them */
     imd_sensor_kind kind;
     char file[512];          /* the curve or calibration-point file */
     imd_curve curve;
@@ -98,9 +99,21 @@ int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err);
 imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, const char *channel,
                                 double *volts, long *n, imd_err *err);
 
-/* Convert every row of `in` to `out`: the header row, then the rows.  The
- * provenance, history and metadata are the caller's to write first. */
+/* The letters a codes stream's flags may carry: decode's (docs/formats.md). */
+#define IMD_CODES_FLAGS "MSVF"
+
+/* How long a row waits for the turning-point rule: readings of lookahead,
+ * per curve channel (102.4 s at 10 Hz).  Memory is this many rows, whatever
+ * the record's length. */
+#define IMD_CALIB_WINDOW 1024
+
+/* Convert every row of `in` to `out`: the header row, then the rows, each
+ * curve reading on the branch `rule` picks.  The provenance, history and
+ * metadata are the caller's to write first.  A flags cell with a channel or
+ * a letter a codes stream cannot have is refused; an empty code cell is a
+ * missing reading, flagged M if it was not. */
 imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_in *in,
-                            imd_out *out, imd_calib_stats *stats, imd_err *err);
+                            imd_out *out, imd_direction_rule rule, imd_calib_stats *stats,
+                            imd_err *err);
 
 #endif

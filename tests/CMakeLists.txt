@@ -82,6 +82,11 @@ imd_cli(calib_tiny 1 --stdout calib_tiny.csv --stderr "p      converted 6, missi
 imd_cli(calib_dp_zero 1 --stdout-has "#@ calib.dp_zero_V 0.5 (given)" -- calib -q ${TINYSET} --dp-zero 0.5 tests/data/codes-edge.csv)
 imd_cli(calib_dp_zero_from 1 --stdout-has "calib.dp_zero_V 1.7 (mean of 8 readings of tests/data/codes-edge.csv)" -- calib -q ${TINYSET} --dp-zero-from tests/data/codes-edge.csv tests/data/codes-edge.csv)
 imd_cli(calib_demo 0 --stdout calib_demo.csv -- sh -c "decode -q drops/demo/demo.lst | calib -q")
+# the seed's rule, kept by name: every byte as before the turning-point rule came, but its own
+# history line (the goldens *_previous.csv are calib_demo.csv and calib_tiny.csv as they were)
+imd_cli(calib_demo_previous 0 --stdout calib_demo_previous.csv -- sh -c "decode -q drops/demo/demo.lst | calib -q --direction previous | grep -v '^# calib '")
+imd_cli(calib_tiny_previous 0 --stdout calib_tiny_previous.csv -- sh -c "calib -q ${TINYSETS} --direction previous tests/data/codes-edge.csv | grep -v '^# calib '")
+imd_cli(calib_bad_direction 2 --one-line --stderr "option '--direction': 'next' is not one of" -- calib --direction next tests/data/codes-edge.csv)
 # the shipped sets by name; the default is the seed's (calib/README.md, "Which set is the seed's")
 imd_cli(calib_set_default 0 --stdout-has "#@ calib.set accel-pre-gyro-post (accel-pre-gyro-post.ini)" -- sh -c "decode -q drops/demo/demo.lst | calib -q")
 imd_cli(calib_set_post_trial 0 --stdout-has "#@ calib.set post-trial (post-trial.ini)" -- sh -c "decode -q drops/demo/demo.lst | calib -q --set post-trial")
@@ -93,7 +98,7 @@ imd_cli(calib_lost 1 --stdout-has ",,,,,,,,r:M ax:M ay:M az:M dp:M spare:M" -- s
 imd_cli(calib_not_decoded 3 --one-line --stderr "no '#@ channels' and '#@ mux' metadata" -- sh -c "grep -v '^#@' tests/data/codes-edge.csv | calib ${TINYSETS}")
 imd_cli(calib_no_column 3 --one-line --stderr "no column 'spare_code'" -- sh -c "cut -d, -f1-5,7 tests/data/codes-edge.csv | calib ${TINYSETS}")
 imd_cli(calib_bad_code 3 --one-line --stderr "(standard input):7: column 'ax_code': '2548.5' is not a code 0-4095" -- sh -c "sed 's/^0.1,1,1548,2548,/0.1,1,1548,2548.5,/' tests/data/codes-edge.csv | calib ${TINYSETS}")
-imd_cli(calib_bad_flags 3 --one-line --stderr "flags: 'oops' is not CHANNEL:LETTERS" -- sh -c "sed 's/,p:F$/,oops/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_bad_flags 3 --one-line --stderr "flags: 'oops': not CHANNEL:LETTERS" -- sh -c "sed 's/,p:F$/,oops/' tests/data/codes-edge.csv | calib ${TINYSETS}")
 imd_cli(calib_no_sensor 3 --one-line --stderr "no [channel q]" -- sh -c "decode -q drops/demo/demo.lst | calib ${TINYSETS}")
 imd_cli(calib_bad_set 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown section or key" -- calib --set tests/data/bad-layout.ini tests/data/codes-edge.csv)
 imd_cli(calib_missing_set 4 --one-line --stderr "cannot open calibration set" -- calib --set tests/data/nonexistent.ini tests/data/codes-edge.csv)
@@ -101,6 +106,32 @@ imd_cli(calib_both_zeros 2 --one-line --stderr "not both" -- calib --dp-zero 0 -
 imd_cli(calib_empty 3 --one-line --stderr "no header row" -- calib ${TINYSET})
 imd_cli(calib_unknown_option 2 --one-line --stderr "unknown option '--frobnicate'" -- calib --frobnicate)
 imd_cli(calib_help 0 --stdout-has "Usage: calib [OPTION]... [STREAM]" -- calib --help)
+# calib's hostile inputs (issue 16; docs/quality.md)
+set(TINYCOPY "cp -r tests/data/tinyset $IMD_WORK/ && sed -i")
+set(CALIBC sh tests/cli/calib_checks.sh)
+imd_cli(calib_wide_stream 0 --stdout-has "x69_m,x70_m,p_rad_s,ax_m_s2" -- ${CALIBC} wide)
+imd_cli(calib_set_column_comma 3 --one-line --stderr "tiny-set.ini:12: [channel p] column: 'p,rad_s' is not a column name" -- sh -c "${TINYCOPY} 's/^column = p_rad_s/column = p,rad_s/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(calib_set_column_twice 3 --one-line --stderr "tiny-set.ini:17: [channel ax] column: 'p_rad_s' is written by [channel p] already" -- sh -c "${TINYCOPY} 's/^column = ax_m_s2/column = p_rad_s/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(calib_set_column2_twice 3 --one-line --stderr "tiny-set.ini:22: [channel dp] column2: 'dp_mmH2O' is written by [channel dp] already" -- sh -c "${TINYCOPY} 's/^column2 = dp_Pa/column2 = dp_mmH2O/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(calib_set_column_t_s 3 --one-line --stderr "tiny-set.ini:26: [channel spare] column: 't_s' is a column calib passes through" -- sh -c "${TINYCOPY} 's/^column = spare_V/column = t_s/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(calib_set_column_flags 3 --one-line --stderr "tiny-set.ini:26: [channel spare] column: 'flags' is a column calib passes through" -- sh -c "${TINYCOPY} 's/^column = spare_V/column = flags/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(calib_set_column_stream 3 --one-line --stderr "[channel spare] writes column 'frame', which the stream has already" -- sh -c "${TINYCOPY} 's/^column = spare_V/column = frame/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
+foreach(cell "r:Q" "p:m" "p:" "zz:M" "p:MX")
+  string(MAKE_C_IDENTIFIER "${cell}" id)
+  imd_cli(calib_flags_${id} 3 --one-line --stderr "(standard input):11: flags: '${cell}':" -- sh -c "sed 's/,p:F$/,${cell}/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+endforeach()
+imd_cli(calib_code_hex 3 --one-line --stderr "(standard input):7: column 'p_code': '0x60C' is not a code 0-4095" -- sh -c "sed 's/^0.1,1,1548,/0.1,1,0x60C,/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_code_exponent 3 --one-line --stderr "column 'p_code': '1.548e3' is not a code 0-4095" -- sh -c "sed 's/^0.1,1,1548,/0.1,1,1.548e3,/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_code_decimal 1 --stdout-has "0.1,1,0.87266462599716466" -- sh -c "sed 's/^0.1,1,1548,/0.1,1,1548.000,/' tests/data/codes-edge.csv | calib -q ${TINYSETS}")
+imd_cli(calib_no_channels 3 --one-line --stderr "'#@ channels' names no channel" -- ${CALIBC} no_channels)
+imd_cli(calib_channels_twice 3 --one-line --stderr "'#@ channels' names 'p' twice" -- sh -c "sed 's/^#@ channels .*/#@ channels p p dp spare/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+imd_cli(calib_mux_extra 3 --one-line --stderr "'#@ mux' gives more multiplexer channels" -- sh -c "sed 's/^#@ mux .*/#@ mux 8 11 14 15 9/' tests/data/codes-edge.csv | calib ${TINYSETS}")
+# an empty code cell that decode did not flag M is missing all the same: flagged M
+imd_cli(calib_empty_code_flagged 1 --stdout-has "0.3,3,,2.9419950000000004,4.8000000000000007,47.071920000000006,0.003,p:M" -- sh -c "sed 's/^0.3,3,1648,/0.3,3,,/' tests/data/codes-edge.csv | calib -q --direction previous ${TINYSETS}")
+# a curve file of 100,000 rows (its median step was sorted by insertion: 10 s of CPU)
+imd_cli(calib_long_curve 0 --stdout-has "408" -- ${CALIBC} long_curve)
+imd_cli(calib_dp_zero_device 3 --one-line --stderr "calib: /dev/zero: a device, not a ground-run codes stream" -- calib ${TINYSET} --dp-zero-from /dev/zero tests/data/codes-edge.csv)
+
 
 # fftspec: numbers are checked with tolerances (tests/cli/fftspec_checks.sh), since
 # FFTW's rounding may differ across processors; headers and exit statuses exactly.
@@ -206,17 +237,23 @@ set(E2E sh tests/cli/e2e_checks.sh)
 imd_cli(e2e_reproducible 0 --stdout-has same -- ${E2E} reproducible)
 imd_cli(e2e_faults_fixed 0 --stdout-has fixed -- ${E2E} faults_fixed)
 imd_cli(e2e_double_damage 0 --stdout-has "ok: 11 missing, none wrong" -- ${E2E} double_damage)
-imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics)
+# The demo drop's figures below are the seed's hysteresis rule's (E2E_CALIB): its shipped seed,
+# 2, is the seed's rule's best of eight; e2e_rules measures both rules on eight (docs/calib.md)
+set(E2E_PREVIOUS env "E2E_CALIB=--direction previous" sh tests/cli/e2e_checks.sh)
+imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics)
+# calib's default (turns) against the seed's rule downstream: seeds 1-8 of the demo drop; measured
+# mean errors 1.62 deg, 0.85 m/s, 13.3 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 3.79 deg
+imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's
 # quantisation (0.34 deg/s) and loop turn into a slow error in the heading of the horizontal
 # accelerations; measured 0.96 deg, 1.08 m/s, 14.5 m: asserted with half as much again
 imd_cli(e2e_spinning 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/spin-synth.ini tests/data/e2e/spin-drop.ini calib/f8-layout.ini 1.5 1.6 22)
 # accelerometers 0.3 m from O, on both sides (synth and kin): measured 1.33 deg, 0.22 m/s, 3.2 m
-imd_cli(e2e_lever_arms 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini tests/data/e2e/arms-drop.ini)
+imd_cli(e2e_lever_arms 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics drops/demo/synth.ini tests/data/e2e/arms-drop.ini)
 # the 20 Hz program: 408 frames are 20.4 s
-imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini tests/data/e2e/f8-20hz.ini)
+imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics drops/demo/synth.ini drops/demo/demo.ini tests/data/e2e/f8-20hz.ini)
 # a reserved housekeeping region inside the data: skipped when packing and decoding
-imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/nofault-synth.ini drops/demo/demo.ini tests/data/e2e/f8-reserved.ini)
+imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics tests/data/e2e/nofault-synth.ini drops/demo/demo.ini tests/data/e2e/f8-reserved.ini)
 # drop 2's reduction configuration with the seed's corrections, on a synthetic drop whose sensors
 # carry the seed's biases, to drop 2's touchdown: measured 0.78 deg, 0.96 m/s, 19.0 m (with --no-bias
 # 183 deg, 158 m/s): asserted with half as much again

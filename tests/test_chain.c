@@ -91,7 +91,7 @@ int main(void)
     CHECK_INT(imd_channel_map_read(&in, &map, &err), IMD_OK);
     imd_calib_sensor(&set, "dp")->zero_V = dp_zero_V;
     imd_out_init(&out, cal, path, NULL);
-    CHECK_INT(imd_calib_stream(&set, &map, &in, &out, &st, &err), IMD_OK);
+    CHECK_INT(imd_calib_stream(&set, &map, &in, &out, IMD_DIRECTION_TURNS, &st, &err), IMD_OK);
     imd_out_flush(&out, NULL);
     imd_out_free(&out);
     imd_in_close(&in);

@@ -75,7 +75,7 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
             double step = set->mV_per_code[mux] * 1e-3 * sen->curve_per_volt;
             imd_series rule[2];
             CHECK_INT(imd_series_init(&rule[0], &sen->curve, IMD_DIRECTION_PREVIOUS, 1, step, &err), 0);
-            CHECK_INT(imd_series_init(&rule[1], &sen->curve, IMD_DIRECTION_TURNS, 1024,
+            CHECK_INT(imd_series_init(&rule[1], &sen->curve, IMD_DIRECTION_TURNS, IMD_CALIB_WINDOW,
                                       step, &err), 0);
             double *v[3];
             for (int k = 0; k < 3; k++)

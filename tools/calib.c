@@ -14,6 +14,9 @@ static const imd_opt options[] = {
     {"dp-zero", 0, "VOLTS", NULL, "the Pitot transducer's zero offset for this drop, in volts"},
     {"dp-zero-from", 0, "STREAM", NULL,
      "measure the Pitot zero as the mean of a ground-run codes stream (decode's output)"},
+    {"direction", 0, "RULE", "turns",
+     "how each reading's hysteresis branch is chosen: 'turns' (the input's turning points, "
+     "found from the whole record) or 'previous' (the seed's rule: against the previous reading)"},
     {"quiet", 'q', NULL, NULL, "no summary on standard error"},
 };
 
@@ -29,11 +32,14 @@ static const imd_tool_doc doc = {
         "are carried and calib's own added.\n\n"
         "Two stages (seed Sec. 3.8.1, App. C4): the acquisition system turns a code into volts "
         "by its multiplexer channel's zero offset and scale (Table C4.9); then each sensor's "
-        "hysteresis curve is inverted on the branch of the input's direction, found by "
-        "comparing each reading with the previous one of the same channel. The gyros' output "
-        "falls as the rate rises: the curves' slope decides. A reading equal to the previous "
-        "keeps the last direction; the first reading of a channel takes the mean of the two "
-        "branches.\n\n"
+        "hysteresis curve is inverted on the branch of the input's direction. By default "
+        "(--direction turns) the direction comes from the input's turning points, found from "
+        "the record: each reading is inverted on both branches, the turns are the extremes of "
+        "their midpoint confirmed by a fall of several times its noise, and each is placed "
+        "where the inputs read come out smoothest; a reading is decided 1023 readings later, "
+        "so rows wait that long (memory is flat). With --direction previous, the seed's rule: "
+        "each reading against the previous one of the same channel (a reading equal to the "
+        "previous keeps the last direction; the first takes the mean of the two branches).\n\n"
         "The Pitot channel has its zero offset subtracted (--dp-zero, --dp-zero-from; 0 V when "
         "neither is given, said in the metadata) and a least-squares scale applied; the shipped "
         "scale is the Setra 239E's nominal one.\n\n"
@@ -89,6 +95,10 @@ int main(int argc, char **argv)
     if (imd_calib_read(&set, path, &err))
         goto fail;
 
+    /* in the order of imd_direction_rule */
+    int rule = IMD_DIRECTION_TURNS;
+    if (imd_arg_choice(&doc, &args, "direction", "turns previous", &rule, &err))
+        goto fail;
     imd_sensor *dp = imd_calib_sensor(&set, "dp");
     double zero = 0;
     if (imd_arg_given(&doc, &args, "dp-zero") && imd_arg_given(&doc, &args, "dp-zero-from")) {
@@ -123,7 +133,8 @@ int main(int argc, char **argv)
         imd_format_double(v, sizeof v, dp->scale);
         imd_out_meta(&out, "calib.dp_scale_mmH2O_per_V", "%s", v);
     }
-    if (imd_calib_stream(&set, &map, &in, &out, &stats, &err) || imd_out_flush(&out, &err))
+    if (imd_calib_stream(&set, &map, &in, &out, (imd_direction_rule)rule, &stats, &err) ||
+        imd_out_flush(&out, &err))
         goto fail;
     if (!imd_arg_given(&doc, &args, "quiet")) {
         print_summary(&map, &stats, in.name);

@@ -31,12 +31,13 @@ double_damage) # one line damaged in both dumps: its readings missing, every oth
   paste -d, "$w/got" "$w/want" | awk -F, -v status=$status '
     { for (c = 2; c <= 9; c++) { if ($c == "") missing++; else if ($c != $(c + 9)) wrong++ } }
     END { if (status == 1 && missing == 11 && !wrong) print "ok: " missing " missing, none wrong" }' ;;
-kinematics) # the whole reduction against the truth:
+kinematics) # the whole reduction against the truth (calib's options in E2E_CALIB):
   # [SYNTH_INI DROP_INI LAYOUT MAX_ANGLE_DEG MAX_UV_M_S MAX_POSITION_M]
   sy=${2:-drops/demo/synth.ini} dr=${3:-drops/demo/demo.ini} la=${4:-calib/f8-layout.ini}
   ba=${5:-1.5} bv=${6:-0.5} bx=${7:-5}
   synth -c "$sy" -d "$dr" -l "$la" -t "$w/truth" > "$w/lst" 2>/dev/null || { echo "synth failed"; exit 1; }
-  decode -q -l "$la" "$w/lst" | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5 |
+  # shellcheck disable=SC2086 # E2E_CALIB: calib's options, word by word
+  decode -q -l "$la" "$w/lst" | calib -q ${E2E_CALIB:-} | fftspec -q -m filter --lowpass dp_mmH2O=2.5 |
     kin -q --drop "$dr" | rows > "$w/kin"
   rows < "$w/truth" > "$w/true"
   # kin's rows are every 0.1 s: the truth's rows at those times
@@ -49,5 +50,23 @@ kinematics) # the whole reduction against the truth:
       for (k = 11; k <= 13; k++) if (abs($k - $(n + k)) > ex) ex = abs($k - $(n + k)) }
     END { printf "angles %.3f deg, u v %.3f m/s, position %.3f m\n", ea, ev, ex
           if (ea < ba && ev < bv && ex < bx) print "within bounds" }' ;;
+rules) # calib's two hysteresis rules downstream: the demo drop with seeds 1 to 8, kin's worst
+  # errors with each; the default (turns) must do better than the seed's rule on the mean
+  # velocity and position errors, and keep every angle error within MAX_ANGLE_DEG
+  # [MAX_ANGLE_DEG]
+  ba=${2:-5}
+  for rule in previous turns; do
+    for seed in 1 2 3 4 5 6 7 8; do
+      sed "s/^seed = .*/seed = $seed/" drops/demo/synth.ini > "$w/s.ini"
+      got=$(E2E_CALIB="--direction $rule" sh tests/cli/e2e_checks.sh kinematics "$w/s.ini" | head -n 1)
+      case $got in angles*) ;; *) echo "seed $seed, $rule: $got"; exit 1 ;; esac
+      echo "$rule $seed $got"
+    done
+  done | awk -v ba="$ba" '{ e[$1, "a"] += $4; e[$1, "v"] += $8; e[$1, "x"] += $11; n[$1]++
+      if ($4 > m[$1]) m[$1] = $4; print }
+    END { for (r in n) printf "%s: mean angles %.3f deg, u v %.3f m/s, position %.3f m; worst angles %.3f deg\n",
+            r, e[r, "a"] / n[r], e[r, "v"] / n[r], e[r, "x"] / n[r], m[r]
+          if (n["turns"] == 8 && n["previous"] == 8 && e["turns", "v"] < e["previous", "v"] &&
+              e["turns", "x"] < e["previous", "x"] && m["turns"] < ba) print "turns better downstream" }' ;;
 *) echo "e2e_checks.sh: no case $1"; exit 2 ;;
 esac
