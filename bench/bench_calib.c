@@ -1,8 +1,12 @@
-/* Benchmark of calib (docs/performance.md): readings per second
- *   - of the tool, CSV in and out, on codes streams of 1e5 and 1e6 frames
- *     (a streaming stage: its memory must not grow with the record);
- *   - of the curve work alone: Table C4.9 and the hysteresis inversion of the
- *     six inertial channels of the post-trial set, on swinging signals.
+/* Benchmark of calib (docs/performance.md, docs/calib.md): readings per second
+ *   - of the tool, CSV in and out, on codes streams of 1e5 and 1e6 frames, with
+ *     each hysteresis rule (rows wait in a window of IMD_CALIB_WINDOW readings
+ *     for the default one: its memory must not grow with the record);
+ *   - of the curve work alone: Table C4.9, each rule's choice of branch (the
+ *     turning points found from the record included) and the inversion of
+ *     the six inertial channels of the post-trial set, on swinging signals;
+ *     the rate by the wall clock and by the process's CPU time (the machine
+ *     may be shared).
  * Usage: bench_calib CALIB CALIB_DIR [WORKDIR] */
 #include <math.h>
 #include <stdio.h>
@@ -49,17 +53,22 @@ int main(int argc, char **argv)
     const char *dir = argc > 3 ? argv[3] : "/tmp";
     static const long rows[2] = {100000, 1000000};
     int bad = 0;
+    static const char *const rules[2] = {"turns", "previous"};
     for (int z = 0; z < 2; z++) {
-        char stream[1024], label[64];
+        char stream[1024], label[96];
         snprintf(stream, sizeof stream, "%s/bench-calib.csv", dir);
         stream_job job = {stream, rows[z]};
         if (bench_in_child(write_stream, &job) != 0)
             return 1;
-        char *args[] = {argv[1], "-q", "--calib-dir", argv[2], NULL};
-        bench_run r = bench_exec(args, stream, NULL);
-        snprintf(label, sizeof label, "codes stream, %ld frames, CSV in and out", rows[z]);
-        bench_row("calib", label, (double)rows[z] * 8, "readings", r.wall_s, r.rss_mb);
-        bad |= r.status != 0;
+        for (int rule = 0; rule < 2; rule++) {
+            char *args[] = {argv[1], "-q", "--calib-dir", argv[2], "--set", "post-trial",
+                            "--direction", (char *)rules[rule], NULL};
+            bench_run r = bench_exec(args, stream, NULL);
+            snprintf(label, sizeof label, "codes stream, %ld frames, CSV in and out, %s", rows[z],
+                     rules[rule]);
+            bench_row("calib", label, (double)rows[z] * 8, "readings", r.wall_s, r.rss_mb);
+            bad |= r.status != 0;
+        }
         remove(stream);
     }
 
@@ -81,25 +90,44 @@ int main(int argc, char **argv)
     for (long k = 0; k < FRAMES; k++)
         for (int c = 0; c < 6; c++)
             codes[k * 6 + c] = swing(k, c);
-    imd_hysteresis h[6];
-    imd_sensor *s[6];
-    for (int c = 0; c < 6; c++) {
-        imd_hysteresis_init(&h[c]);
-        s[c] = imd_calib_sensor(&set, names[c]);
-    }
-    double t0 = bench_now(), sum = 0;
-    long out_of_range = 0;
-    for (long k = 0; k < FRAMES; k++)
+    for (int rule = 0; rule < 2; rule++) {
+        imd_series series[6];
+        imd_sensor *s[6];
         for (int c = 0; c < 6; c++) {
-            double v, v2;
-            out_of_range += imd_sensor_convert(s[c], &h[c], imd_calib_volts(&set, mux[c], codes[k * 6 + c]),
-                                               &v, &v2) != 0;
-            sum += v;
+            s[c] = imd_calib_sensor(&set, names[c]);
+            if (imd_series_init(&series[c], &s[c]->curve, rule ? IMD_DIRECTION_PREVIOUS : IMD_DIRECTION_TURNS,
+                                IMD_CALIB_WINDOW, set.mV_per_code[mux[c]] * 1e-3 * s[c]->curve_per_volt,
+                                &err))
+                return 1;
         }
-    double dt = bench_now() - t0;
-    bench_row("calib", "curve work only: C4.9 + hysteresis inversion", FRAMES * 6.0, "readings",
-              dt, 0);
-    printf("#   checksum %.6g, %ld out of range (target: 20 M readings/s)\n", sum, out_of_range);
+        struct timespec c0, c1;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+        double t0 = bench_now(), sum = 0;
+        long out_of_range = 0;
+        for (long k = 0; k <= FRAMES; k++)
+            for (int c = 0; c < 6; c++) {
+                if (k < FRAMES)
+                    imd_series_push(&series[c], imd_calib_volts(&set, mux[c], codes[k * 6 + c]) *
+                                                    s[c]->curve_per_volt);
+                else
+                    imd_series_end(&series[c]);
+                while (imd_series_ready(&series[c], k == FRAMES)) {
+                    double in;
+                    out_of_range += imd_series_pop(&series[c], &in);
+                    sum += in * s[c]->per_curve_input;
+                }
+            }
+        double dt = bench_now() - t0;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+        double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+        char label[96];
+        snprintf(label, sizeof label, "curve work only: C4.9, branches by %s, inversion", rules[rule]);
+        bench_row("calib", label, FRAMES * 6.0, "readings", dt, 0);
+        printf("#   %s: %.1f M readings/s of CPU time; checksum %.6g, %ld out of range (target: 20 M "
+               "readings/s)\n", rules[rule], FRAMES * 6.0 / cpu / 1e6, sum, out_of_range);
+        for (int c = 0; c < 6; c++)
+            imd_series_free(&series[c]);
+    }
     free(codes);
     imd_calib_free(&set);
     return bad;
