@@ -287,29 +287,27 @@ int imd_calib_code(const imd_calib_set *set, int mux, double volts)
     return code >= 0 && code <= 4095 ? (int)code : -1;
 }
 
+/* A sensor's value: volts, or the linear scale's; a curve sensor's from its
+ * curve's input (in: ignored otherwise); the second column from the first. */
+static void sensor_value(const imd_sensor *s, double volts, double in, double *value,
+                         double *value2)
+{
+    *value = s->kind == IMD_SENSOR_VOLTS    ? volts
+             : s->kind == IMD_SENSOR_LINEAR ? s->scale * (volts - s->zero_V)
+                                            : in * s->per_curve_input;
+    *value2 = s->column2[0] ? *value * s->column2_per_unit : NAN;
+}
+
 int imd_sensor_convert(const imd_sensor *s, imd_hysteresis *h, double volts, double *value,
                        double *value2)
 {
-    *value2 = NAN;
-    switch (s->kind) {
-    case IMD_SENSOR_VOLTS:
-        *value = volts;
-        break;
-    case IMD_SENSOR_LINEAR:
-        *value = s->scale * (volts - s->zero_V);
-        break;
-    case IMD_SENSOR_CURVE: {
-        double in;
-        if (imd_curve_input(&s->curve, h, volts * s->curve_per_volt, &in)) {
-            *value = NAN;
-            return IMD_CAL_RANGE;
-        }
-        *value = in * s->per_curve_input;
-        break;
+    double in = NAN;
+    if (s->kind == IMD_SENSOR_CURVE &&
+        imd_curve_input(&s->curve, h, volts * s->curve_per_volt, &in)) {
+        *value = *value2 = NAN;
+        return IMD_CAL_RANGE;
     }
-    }
-    if (s->column2[0])
-        *value2 = *value * s->column2_per_unit;
+    sensor_value(s, volts, in, value, value2);
     return IMD_CAL_OK;
 }
 
@@ -531,7 +529,7 @@ typedef struct calib_run {
 static void write_row(calib_run *r)
 {
     row_slot *w = &r->slot[r->rows_out++ % r->nslot];
-    const char *t = w->text;
+    const char *t = w->text ? w->text : ""; /* (no text: no cells to pass) */
     for (size_t i = 0; i < r->npass; i++) {
         imd_out_text(r->out, t);
         t += strlen(t) + 1;
@@ -539,6 +537,10 @@ static void write_row(calib_run *r)
     for (int c = 0; c < r->map->n; c++) {
         const imd_sensor *sen = r->sensor[c];
         double v = w->v[c], v2 = w->v2[c];
+        if (!sen) { /* (not so: imd_calib_stream found every channel's sensor first) */
+            imd_out_missing(r->out);
+            continue;
+        }
         if (sen->kind == IMD_SENSOR_CURVE) {
             double in;
             int outside = imd_series_pop(&r->series[c], &in);
@@ -549,9 +551,7 @@ static void write_row(calib_run *r)
                     imd_flags_add(&w->flags, r->map->name[c], 'R');
                 } else {
                     r->stats->converted[c]++;
-                    v = in * sen->per_curve_input;
-                    if (sen->column2[0])
-                        v2 = v * sen->column2_per_unit;
+                    sensor_value(sen, NAN, in, &v, &v2);
                 }
             }
         }
@@ -576,7 +576,8 @@ static void write_ready(calib_run *r, int end)
     while (r->rows_out < r->rows_in) {
         int ready = 1;
         for (int c = 0; c < r->map->n; c++)
-            if (r->sensor[c]->kind == IMD_SENSOR_CURVE && !imd_series_ready(&r->series[c], end))
+            if (r->sensor[c] && r->sensor[c]->kind == IMD_SENSOR_CURVE &&
+                !imd_series_ready(&r->series[c], end))
                 ready = 0;
         if (!ready)
             break;
@@ -599,10 +600,12 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
 {
     memset(stats, 0, sizeof *stats);
     calib_run r = {.set = set, .map = map, .out = out, .stats = stats};
+    const int nch = map->n;
+    const size_t ncols = in->ncols;
     imd_status st = IMD_OK;
     int *pass = NULL;
     const char **names = NULL;
-    for (int c = 0; c < map->n; c++) {
+    for (int c = 0; c < nch; c++) {
         if (!(r.sensor[c] = imd_calib_sensor(set, map->name[c])))
             return imd_err_set(err, IMD_EINPUT, set->path, 0,
                                "no [channel %s] for the stream's channel '%s'", map->name[c],
@@ -614,7 +617,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
     }
     /* each curve channel's series; rows wait as long as the series' window */
     size_t window = 1;
-    for (int c = 0; c < map->n; c++, r.nseries = c) {
+    for (int c = 0; c < nch; c++, r.nseries = c) {
         if (r.sensor[c]->kind != IMD_SENSOR_CURVE)
             continue;
         double step = set->mV_per_code[map->mux[c]] * 1e-3 * r.sensor[c]->curve_per_volt;
@@ -626,36 +629,37 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         if (r.series[c].window > window)
             window = r.series[c].window;
     }
-    r.nseries = map->n;
+    r.nseries = nch;
     r.nslot = window;
     r.slot = calloc(r.nslot, sizeof *r.slot);
     /* the header: the columns passed through, then the physical ones, then flags */
     int flags_col = imd_in_col(in, "flags");
-    pass = malloc((in->ncols + 1) * sizeof *pass);
-    names = malloc((in->ncols + 2 * (size_t)map->n + 1) * sizeof *names);
+    pass = calloc(ncols + 1, sizeof *pass);
+    names = calloc(ncols + 2 * (size_t)nch + 1, sizeof *names);
     if (!r.slot || !pass || !names) {
         st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         goto done;
     }
     size_t nnames = 0;
-    for (size_t i = 0; i < in->ncols; i++) {
+    for (size_t i = 0; i < ncols; i++) {
         int is_code = 0;
-        for (int c = 0; c < map->n; c++)
+        for (int c = 0; c < nch; c++)
             is_code |= map->col[c] == (int)i;
         if (!is_code && (int)i != flags_col) {
             pass[r.npass++] = (int)i;
             names[nnames++] = in->cols[i];
         }
     }
-    for (int c = 0; c < map->n; c++) {
-        for (size_t i = 0; i < r.npass; i++)
-            if (strcmp(names[i], r.sensor[c]->column) == 0 ||
-                strcmp(names[i], r.sensor[c]->column2) == 0) {
+    for (int c = 0; c < nch; c++) {
+        for (size_t i = 0; i < r.npass; i++) {
+            const char *col = in->cols[pass[i]];
+            if (strcmp(col, r.sensor[c]->column) == 0 || strcmp(col, r.sensor[c]->column2) == 0) {
                 st = imd_err_set(err, IMD_EINPUT, set->path, 0,
                                  "[channel %s] writes column '%s', which the stream has already",
-                                 map->name[c], names[i]);
+                                 map->name[c], col);
                 goto done;
             }
+        }
         names[nnames++] = r.sensor[c]->column;
         if (r.sensor[c]->column2[0])
             names[nnames++] = r.sensor[c]->column2;
@@ -676,7 +680,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         if ((st = read_flags(in, flags_col, map, &w->flags, err)) != IMD_OK)
             goto done;
         /* the cells passed through, copied: the row waits */
-        size_t need = 0;
+        size_t need = 1;
         for (size_t i = 0; i < r.npass; i++)
             need += strlen(in->fields[pass[i]]) + 1;
         if (need > w->cap) {
@@ -693,7 +697,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             memcpy(w->text + at, in->fields[pass[i]], len);
             at += len;
         }
-        for (int c = 0; c < map->n; c++) {
+        for (int c = 0; c < nch; c++) {
             int code, got = imd_code_cell(in, map->col[c], &code, err);
             const imd_sensor *sen = r.sensor[c];
             double out_curve = NAN;
@@ -718,7 +722,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
                 if (sen->kind == IMD_SENSOR_CURVE) {
                     out_curve = volts * sen->curve_per_volt;
                 } else {
-                    imd_sensor_convert(sen, NULL, volts, &w->v[c], &w->v2[c]);
+                    sensor_value(sen, volts, NAN, &w->v[c], &w->v2[c]);
                     stats->converted[c]++;
                 }
             }
@@ -736,7 +740,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         st = imd_err_set(err, IMD_EINPUT, in->name, in->line, "no data rows after the header");
         goto done;
     }
-    for (int c = 0; c < map->n; c++)
+    for (int c = 0; c < nch; c++)
         if (r.sensor[c]->kind == IMD_SENSOR_CURVE)
             imd_series_end(&r.series[c]);
     write_ready(&r, 1);

@@ -442,10 +442,7 @@ void imd_series_free(imd_series *s)
     free(s->branch);
     free(s->blind);
     free(s->seed_branch);
-    s->out = s->r = s->f = NULL;
-    s->branch = NULL;
-    s->blind = NULL;
-    s->seed_branch = NULL;
+    memset(s, 0, sizeof *s);
 }
 
 static size_t slot(const imd_series *s, uint64_t k)
@@ -600,7 +597,7 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
     /* the neighbourhood's readings (both branches there), each with its value
      * for p = lo (the new branch from lo on) and, from lo on, the old one */
     double x[PLACE_MAX], old[PLACE_MAX], sgn[PLACE_MAX];
-    uint64_t at[PLACE_MAX];
+    uint64_t at[PLACE_MAX] = {0};
     int n = 0, first_q = 0;
     const double *nu = direction == IMD_RISING ? s->r : s->f, *ol = direction == IMD_RISING ? s->f : s->r;
     double nsgn = direction == IMD_RISING ? 1 : -1;
