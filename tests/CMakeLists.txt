@@ -246,7 +246,8 @@ imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinemat
 imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's
 # quantisation (0.34 deg/s) and loop turn into a slow error in the heading of the horizontal
-# accelerations; measured 0.96 deg, 1.08 m/s, 14.5 m: asserted with half as much again
+# accelerations; measured 0.89 deg, 0.41 m/s, 5.7 m (with the seed's hysteresis rule 0.96 deg,
+# 1.08 m/s, 14.5 m, which the bounds were set from, with half as much again)
 imd_cli(e2e_spinning 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/spin-synth.ini tests/data/e2e/spin-drop.ini calib/f8-layout.ini 1.5 1.6 22)
 # accelerometers 0.3 m from O, on both sides (synth and kin): measured 1.33 deg, 0.22 m/s, 3.2 m
 imd_cli(e2e_lever_arms 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics drops/demo/synth.ini tests/data/e2e/arms-drop.ini)
@@ -255,9 +256,10 @@ imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics dr
 # a reserved housekeeping region inside the data: skipped when packing and decoding
 imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics tests/data/e2e/nofault-synth.ini drops/demo/demo.ini tests/data/e2e/f8-reserved.ini)
 # drop 2's reduction configuration with the seed's corrections, on a synthetic drop whose sensors
-# carry the seed's biases, to drop 2's touchdown: measured 0.78 deg, 0.96 m/s, 19.0 m (with --no-bias
-# 183 deg, 158 m/s): asserted with half as much again
-imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.2 1.5 29)
+# carry the seed's biases, to drop 2's touchdown: measured 1.14 deg, 0.30 m/s, 4.4 m (with the
+# seed's hysteresis rule 0.78 deg, 0.96 m/s, 19.0 m; with --no-bias 183 deg, 158 m/s): asserted
+# with half as much again as the worse of the two
+imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.7 1.5 29)
 imd_cli(synth_demo_listing 0 --stdout demo.lst -- sh -c "synth -c drops/demo/synth.ini -d drops/demo/demo.ini --damage 1:0x0300:nonhex,2:0x0A00:cut 2>/dev/null")
 imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE are required" -- synth)
 imd_cli(synth_no_operands 2 --one-line --stderr "no operands taken, 'out.lst' given" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini out.lst)
