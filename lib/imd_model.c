@@ -98,6 +98,11 @@ imd_status imd_canopy_read(imd_canopy_table *t, const char *path, imd_err *err)
                 goto done;
             }
         }
+        if (t->ct[t->n] < 0) {
+            s = imd_err_set(err, IMD_EINPUT, in.name, in.row_line,
+                            "C_T %g below 0: a canopy's tangential force is a drag", t->ct[t->n]);
+            goto done;
+        }
         t->alpha[t->n] *= M_PI / 180;
         if (t->n && !(t->alpha[t->n] > t->alpha[t->n - 1])) {
             s = imd_err_set(err, IMD_EINPUT, in.name, in.row_line,
@@ -149,7 +154,7 @@ void imd_canopy_eval(const imd_canopy_table *t, double alpha, double *cn, double
 /* ---- configuration files: one table of keys ------------------------------------------------- */
 
 enum kind { NUM, DEG, VEC3, WORD, TEXT, ZERO };
-enum { ANY = 0, POS = 1, NONNEG = 2, REQ = 4 };
+enum { ANY = 0, POS = 1, NONNEG = 2, REQ = 4, TOL = 8 };
 
 typedef struct key {
     const char *section, *name;
@@ -196,8 +201,8 @@ static const key model_keys[] = {
     {"environment", "wind_m_s", VEC3, M(wind), 0, 1e3, NULL},
     {"run", "end_s", NUM, M(t_end), REQ, 1e6, NULL},
     {"run", "step_s", NUM, M(step), REQ | POS, 1e4, NULL},
-    {"run", "rtol", NUM, M(rtol), REQ | POS, 1, NULL},
-    {"run", "atol", NUM, M(atol), REQ | POS, 1, NULL},
+    {"run", "rtol", NUM, M(rtol), REQ | POS | TOL, 1, NULL},
+    {"run", "atol", NUM, M(atol), REQ | POS | TOL, 1, NULL},
     {"run", "attitude", WORD, M(euler), 0, 0, "quaternion euler"},
     {"run", "integrator", WORD, M(integrator), 0, 0, "rkck msadams rk8pd"},
 };
@@ -298,6 +303,8 @@ static int store_value(reader *r, const key *k, const char *section, const char 
             return refuse(r, section, name, "must not be negative", NULL);
         if (k->bound > 0 && fabs(v[i]) > k->bound)
             return refuse(r, section, name, "out of any physical range", NULL);
+        if ((k->flags & TOL) && v[i] < 1e-14) /* beyond what doubles can hold to */
+            return refuse(r, section, name, "a tolerance below 1e-14", NULL);
         if (k->kind == DEG)
             v[i] *= M_PI / 180;
     }
@@ -399,11 +406,17 @@ void imd_model_derive(imd_model *m)
 static imd_status check_geometry(const imd_model *m, imd_err *err)
 {
     double apex = m->z_base - m->h_c, top = m->z_nose - m->l_s;
+    /* Sec. 2.3.3: the lines run from the canopy's base to the store's top, with their mass
+     * spread evenly along them; the store hangs below a canopy wider than itself */
     struct { int ok; const char *why; } rules[] = {
         {apex <= m->z_C && m->z_C <= m->z_base, "[canopy] centre_z_m lies outside the canopy"},
-        {m->z_base <= m->z_L && m->z_L <= top, "[lines] centre_z_m lies outside the lines"},
         {m->z_base < top, "[store] the store's top (nose_z_m - length_m) lies above the canopy base"},
+        {fabs(top - m->z_base - m->l_L) <= 1e-3,
+         "[lines] length_m is not the distance from the canopy's base to the store's top"},
+        {fabs(m->z_L - (m->z_base + top) / 2) <= 1e-3,
+         "[lines] centre_z_m is not the lines' mid-point"},
         {top < m->z_S && m->z_S < m->z_nose, "[store] centre_z_m lies outside the store"},
+        {m->d_s < m->D_p, "[store] diameter_m is not less than the canopy's"},
         {apex <= m->z_imu && m->z_imu <= m->z_nose,
          "[points] imu_z_m lies off the body (apex to nose)"},
         {apex <= m->z_cp && m->z_cp <= m->z_base, "[canopy] cp_z_m lies outside the canopy"},
@@ -416,8 +429,6 @@ static imd_status check_geometry(const imd_model *m, imd_err *err)
                            "[aerodynamics] moment = %s needs a C_M column, which %s has not",
                            m->moment == IMD_MOMENT_MEASURED ? "measured" : "both",
                            m->table.path);
-    if (m->step > 0 && (m->t_end - m->ic.t) / m->step > 1e7 && m->have_ic)
-        return imd_err_set(err, IMD_EINPUT, m->path, 0, "[run] more than 10^7 output rows");
     return IMD_OK;
 }
 
@@ -466,8 +477,12 @@ imd_status imd_model_set(imd_model *m, const char *assignment, imd_err *err)
             imd_status s = k->off == offsetof(imd_model, table_path) && g == 0
                                ? load_table(m, err)
                                : IMD_OK;
-            if (!s)
-                s = check_geometry(m, err);
+            if (!s && check_geometry(m, err)) {
+                char why[IMD_ERR_MSG];
+                snprintf(why, sizeof why, "%s", err->msg);
+                s = imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--set %s': %s", assignment,
+                                why);
+            }
             if (!s)
                 imd_model_derive(m);
             return s;

@@ -216,24 +216,36 @@ static double grid_time(double t0, double step, long k)
     return t0 + (double)k * step;
 }
 
+/* Why a flight cannot go on: the reason a derivative was refused. */
+enum { FLIES, BEYOND_TABLE, SINGULAR, NOT_FINITE };
+
 typedef struct ode_ctx {
     const imd_model *m;
     double z_P;
+    int why;
 } ode_ctx;
 
 static int ode_rhs(double t, const double y[], double dy[], void *params)
 {
     (void)t; /* the loads do not depend on time: a steady wind */
-    const ode_ctx *x = params;
+    ode_ctx *x = params;
+    imd_sim_loads ld;
     /* Eqn 2.21 is singular at theta = +-90 deg: the Euler angles stop within 0.5 deg */
     if (x->m->euler && fabs(cos(y[1])) < sin(0.5 * M_PI / 180))
-        return GSL_EBADFUNC;
-    if (imd_sim_derivs(x->m, x->z_P, y, dy, NULL) != 0)
-        return GSL_EBADFUNC;
+        return x->why = SINGULAR, GSL_EBADFUNC;
+    if (imd_sim_derivs(x->m, x->z_P, y, dy, &ld) != 0)
+        return x->why = SINGULAR, GSL_EBADFUNC;
+    if (ld.beyond_table) /* no table reaches past 90 deg: the flight ends where it goes there */
+        return x->why = BEYOND_TABLE, GSL_EBADFUNC;
     for (int i = 0; i < imd_sim_dim(x->m); i++)
         if (!isfinite(dy[i]))
-            return GSL_EBADFUNC;
+            return x->why = NOT_FINITE, GSL_EBADFUNC;
     return GSL_SUCCESS;
+}
+
+double imd_sim_rows(double span, double step)
+{
+    return floor(span / step * (1 + 1e-12)) + 1;
 }
 
 imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink sink, void *user,
@@ -241,7 +253,7 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
 {
     memset(res, 0, sizeof *res);
     double y[IMD_SIM_MAXDIM] = {0};
-    ode_ctx x = {m, 0};
+    ode_ctx x = {m, 0, FLIES};
     imd_status status = imd_sim_initial(m, ic, y, &x.z_P, err);
     if (status)
         return status;
@@ -249,6 +261,10 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
         return imd_err_set(err, IMD_EINPUT, m->path, 0,
                            "[run] end_s %g s does not lie after the initial conditions' %g s",
                            m->t_end, ic->t);
+    if (imd_sim_rows(m->t_end - ic->t, m->step) > IMD_SIM_MAX_ROWS)
+        return imd_err_set(err, IMD_EINPUT, m->path, 0,
+                           "[run] %g s to %g s every %g s is more than %d rows", ic->t,
+                           m->t_end, m->step, IMD_SIM_MAX_ROWS);
     int dim = imd_sim_dim(m);
     gsl_odeiv2_system sys = {ode_rhs, NULL, (size_t)dim, &x};
     const gsl_odeiv2_step_type *stepper[] = {gsl_odeiv2_step_rkck, gsl_odeiv2_step_msadams,
@@ -259,6 +275,11 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     /* a bound on the work between rows: a flight that needs more has left the model */
     gsl_odeiv2_driver_set_nmax(d, 200000);
+    static const char *const why[] = {
+        [FLIES] = "the integration failed",
+        [BEYOND_TABLE] = "the angle of attack passed 90 deg, beyond the tables",
+        [SINGULAR] = "theta came within 0.5 deg of +-90 deg, where Eqn 2.21 is singular",
+        [NOT_FINITE] = "the accelerations stopped being finite numbers"};
     double t = ic->t;
     for (long k = 0;; k++) {
         double target = grid_time(ic->t, m->step, k);
@@ -267,27 +288,18 @@ imd_status imd_sim_run(const imd_model *m, const imd_sim_ic *ic, imd_sim_sink si
         if (target > t) {
             int rc = gsl_odeiv2_driver_apply(d, &t, target, y);
             if (rc != GSL_SUCCESS) {
-                res->stopped = rc == GSL_EBADFUNC && m->euler
-                                   ? "theta came within 0.5 deg of +-90 deg, where Eqn 2.21 "
-                                     "is singular"
-                               : rc == GSL_EMAXITER ? "the integrator needed too many steps"
-                                                    : "the integration failed";
+                res->stopped = rc == GSL_EMAXITER ? "the integrator needed too many steps"
+                                                  : why[x.why];
                 res->t_stop = t;
                 break;
             }
-        }
-        imd_sim_loads ld = {0};
-        double dy[IMD_SIM_MAXDIM];
-        imd_sim_derivs(m, x.z_P, y, dy, &ld);
-        if (ld.beyond_table) { /* checked at the rows: the tables end at 90 deg */
-            res->stopped = "the angle of attack passed 90 deg, beyond the tables";
-            res->t_stop = t;
-            break;
-        }
-        if (m->euler && fabs(cos(y[1])) < sin(0.5 * M_PI / 180)) { /* within 0.5 deg of +-90 */
-            res->stopped = "theta came within 0.5 deg of +-90 deg, where Eqn 2.21 is singular";
-            res->t_stop = t;
-            break;
+        } else {
+            double dy[IMD_SIM_MAXDIM];
+            if (ode_rhs(t, y, dy, &x) != GSL_SUCCESS) { /* the start itself */
+                res->stopped = why[x.why];
+                res->t_stop = t;
+                break;
+            }
         }
         imd_kin_state s;
         imd_sim_row(m, x.z_P, target, y, &s);

@@ -47,6 +47,11 @@ int imd_sim_derivs(const imd_model *m, double z_P, const double *y, double *dy,
 void imd_sim_row(const imd_model *m, double z_P, double t, const double *y, imd_kin_state *s);
 
 /* Each row, and the state vector it was made from (for imd_sim_derivs). */
+/* A run writes at most this many rows: what the file and the options ask is checked. */
+enum { IMD_SIM_MAX_ROWS = 10000000 };
+/* The rows of a span of time (s) at a step (s). */
+double imd_sim_rows(double span, double step);
+
 typedef int (*imd_sim_sink)(const imd_kin_state *s, const double *y, void *user);
 
 typedef struct imd_sim_result {

@@ -214,6 +214,21 @@ int main(int argc, char **argv)
         imd_arg_double(&doc, &args, "until", -1e6, 1e6, &model.t_end, &err) ||
         imd_arg_double(&doc, &args, "step", 1e-3, 1e4, &model.step, &err))
         goto fail;
+    int until = imd_arg_given(&doc, &args, "until"), step = imd_arg_given(&doc, &args, "step"),
+        set = imd_arg_given(&doc, &args, "set");
+    if (until && !(model.t_end > model.ic.t)) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0,
+                    "option '--until': %g s does not lie after the initial conditions' %g s",
+                    model.t_end, model.ic.t);
+        goto fail;
+    }
+    if ((until || step || set) && model.t_end > model.ic.t &&
+        imd_sim_rows(model.t_end - model.ic.t, model.step) > IMD_SIM_MAX_ROWS) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0,
+                    "the options ask %g s to %g s every %g s: more than %d rows",
+                    model.ic.t, model.t_end, model.step, IMD_SIM_MAX_ROWS);
+        goto fail;
+    }
 
     if (imd_out_init(&out, stdout, NULL, &err))
         goto fail;

@@ -1,17 +1,21 @@
 #!/bin/sh
 # sim and peaks cases: run by run.sh (in the source tree, the tools on PATH).
 #   sim_checks.sh edit SED_EXPR [SIM_OPTION]...  sim on the baseline model edited by SED_EXPR
+#   sim_checks.sh edit2 SED_EXPR SED_EXPR [SIM_OPTION]...
 #   sim_checks.sh CASE
 set -u
 w=$IMD_WORK
 base=drops/models/baseline.ini
 rows() { grep -v '^#' | tail -n +2; }
 # the model in the scratch folder: its table named from the source tree
-edited() { sed -e "s|^table = [^;]*|table = $PWD/calib/canopy/ayres-0.csv |" -e "$1" "$base" > "$w/m.ini"; }
+edited() { sed -e "s|^table = [^;]*|table = $PWD/calib/canopy/ayres-0.csv |" -e "$1" -e "${2:-}" "$base" > "$w/m.ini"; }
 meta() { sed -n "s/^#@ $1 //p" "$2"; } # KEY FILE
 case $1 in
 edit)
   edited "$2"; shift 2
+  exec sim -m "$w/m.ini" "$@" ;;
+edit2) # two edits
+  edited "$2" "$3"; shift 3
   exec sim -m "$w/m.ini" "$@" ;;
 baseline) # the seed's baseline through the tools: 0.184 Hz within 2 %, the last peak 18.5-21 deg
   sim -q -m $base > "$w/sim"; s1=$?
