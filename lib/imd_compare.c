@@ -168,8 +168,10 @@ imd_status imd_compare_run(const imd_track *meas, const imd_track *sim, double t
         b--;
     if (!(hi > lo) || b - a < 2)
         return imd_err_set(err, IMD_EINPUT, sim->name, 0,
-                           "no common time with %s: %g-%g s against %g-%g s", meas->name,
-                           sim->t[0], sim->t[sim->n - 1], meas->t[0], meas->t[meas->n - 1]);
+                           "no common time of two samples with %s in %g-%g s: it covers %g-%g "
+                           "s, %s %g-%g s",
+                           meas->name, fmax(t0, -1e300), fmin(t1, 1e300), sim->t[0],
+                           sim->t[sim->n - 1], meas->name, meas->t[0], meas->t[meas->n - 1]);
     c->n = b - a;
     c->t = malloc(c->n * sizeof *c->t);
     size_t *same = malloc(c->n * sizeof *same);
@@ -177,11 +179,13 @@ imd_status imd_compare_run(const imd_track *meas, const imd_track *sim, double t
     if (!s) {
         memcpy(c->t, meas->t + a, c->n * sizeof *c->t);
         c->t0 = c->t[0], c->t1 = c->t[c->n - 1];
-        /* the same instants in both streams: no interpolation at all */
+        /* the same instants in both streams (to a millionth of the step): no interpolation */
         for (size_t i = 0, j = 0; i < c->n && !c->resampled; i++) {
-            while (j < sim->n && sim->t[j] < c->t[i] - eps * fmax(1, fabs(c->t[i])))
+            size_t k = a + i;
+            double h = k + 1 < meas->n ? meas->t[k + 1] - meas->t[k] : meas->t[k] - meas->t[k - 1];
+            while (j < sim->n && sim->t[j] < c->t[i] - 1e-6 * h)
                 j++;
-            if (j < sim->n && fabs(sim->t[j] - c->t[i]) <= eps * fmax(1, fabs(c->t[i])))
+            if (j < sim->n && fabs(sim->t[j] - c->t[i]) <= 1e-6 * h)
                 same[i] = j;
             else
                 c->resampled = 1;
@@ -213,10 +217,12 @@ imd_status imd_compare_run(const imd_track *meas, const imd_track *sim, double t
         /* Table 4.1: the distance fallen by P since release, at the same instant; Z is P's
          * height below the release point in both streams (kin's I, which sim carries on) */
         double span = c->t1 - c->t0;
+        c->t_release = meas->t[0];
         for (int w = 0; w < 2; w++) {
             const double *Z = w ? c->simulated[IMD_CMP_ZP] : c->measured[IMD_CMP_ZP];
-            c->fallen[w] = Z[c->n - 1];
-            c->descent[w] = (Z[c->n - 1] - Z[0]) / span;
+            c->fallen[w] = Z[c->n - 1] - meas->col[IMD_CMP_ZP][0];
+            c->window_fallen[w] = Z[c->n - 1] - Z[0];
+            c->descent[w] = c->window_fallen[w] / span;
         }
         c->t_stop[0] = meas->t[meas->n - 1];
         c->t_stop[1] = sim->t[sim->n - 1];

@@ -1,7 +1,7 @@
 /* imd_compare: the simulated descent laid over the reduced one, as the seed
  * judges its model (Sec. 4.3, 4.4): the differences of the quantities both
  * streams carry on their common time, the distance fallen by P at the same
- * instant (Table 4.1), the mean descent speed (Table 3.4), and the mean
+ * instant since the measured stream's start, the release (Table 4.1), the mean descent speed (Table 3.4), and the mean
  * frequency, damping and peak amplitude of phi, theta and the attitude of each
  * ("good agreement ... between the mean frequency and mean peak amplitude",
  * L1399). */
@@ -49,7 +49,9 @@ typedef struct imd_comparison {
     double *t;
     double *measured[IMD_CMP_NCOLS], *simulated[IMD_CMP_NCOLS]; /* NULL: not both have it */
     double rms[IMD_CMP_NCOLS];          /* of simulated - measured, NAN where not compared */
-    double fallen[2];    /* Z_P at t1 (m): the distance fallen since release, measured and simulated */
+    double t_release;    /* the measured stream's first time: kin's is the release */
+    double fallen[2];    /* m: P's fall from there to t1, measured and simulated (Table 4.1) */
+    double window_fallen[2]; /* m: P's fall over the window (the seed's comparison interval) */
     double descent[2];   /* mean descent speed over the window (m/s) */
     double t_stop[2];    /* each stream's last time */
     imd_peaks osc[2][IMD_CMP_NOSC]; /* about each signal's mean over the window */

@@ -366,6 +366,7 @@ imd_status imd_sim_ic_read(imd_sim_ic *ic, const char *path, imd_err *err)
     if (!r.first_ic_line)
         return imd_err_set(err, IMD_EINPUT, path, 0,
                            "no [initial_conditions] keys: not kin's --ic file");
+    ic->source = path, ic->line = r.seen[1][1]; /* where point_z_m was given */
     return require(&r, 1, path, ": not kin's --ic file", err);
 }
 
@@ -474,6 +475,8 @@ imd_status imd_model_set(imd_model *m, const char *assignment, imd_err *err)
                 err->status = IMD_EUSAGE;
                 return IMD_EUSAGE;
             }
+            if (g == 1) /* the start is now the option's */
+                m->ic.source = "--set", m->ic.line = 0;
             imd_status s = k->off == offsetof(imd_model, table_path) && g == 0
                                ? load_table(m, err)
                                : IMD_OK;
@@ -504,6 +507,7 @@ imd_status imd_model_read(imd_model *m, const char *path, imd_err *err)
     if (!s && r.first_ic_line) {
         m->have_ic = 1;
         m->ic_line = r.first_ic_line;
+        m->ic.source = m->path, m->ic.line = r.seen[1][1];
         s = require(&r, 1, path, " (the section gives every initial condition or none)", err);
     }
     if (!s && !m->name && !(m->name = dup_text(path)))

@@ -53,6 +53,8 @@ typedef struct imd_sim_ic {
     double u, v, w;           /* m/s: the point's velocity in body axes */
     double p, q, r;           /* rad/s */
     double X, Y, Z;           /* m: the point in inertial axes */
+    const char *source;       /* the file the point was read from, and its line (for messages) */
+    long line;
 } imd_sim_ic;
 
 typedef struct imd_model {

@@ -10,25 +10,36 @@ void imd_peaks_free(imd_peaks *p)
     memset(p, 0, sizeof *p);
 }
 
-/* The vertex of the parabola through three samples about the extreme one. */
-static void vertex(const double *t, const double *x, size_t i, double *tv, double *xv)
+/* Where the extreme sample i stands: the middle of a plateau of equal samples, or
+ * the vertex of the parabola through it and its neighbours (in time measured
+ * in their span, so that no step is too small or too large for it). */
+static void vertex(const double *t, const double *x, size_t n, size_t i, double *tv, double *xv)
 {
-    double t0 = t[i - 1], t1 = t[i], t2 = t[i + 1], x0 = x[i - 1], x1 = x[i], x2 = x[i + 1];
-    double d01 = (x1 - x0) / (t1 - t0), d12 = (x2 - x1) / (t2 - t1);
-    double a = (d12 - d01) / (t2 - t0); /* x = x1 + b (s - t1) + a (s - t1)^2 */
-    double b = d01 + a * (t1 - t0);
-    *tv = t1, *xv = x1;
-    if (a == 0)
+    *tv = t[i], *xv = x[i];
+    if (x[i - 1] == x[i] || x[i + 1] == x[i]) {
+        size_t a = i, b = i;
+        while (a > 0 && x[a - 1] == x[i])
+            a--;
+        while (b + 1 < n && x[b + 1] == x[i])
+            b++;
+        *tv = t[a] + (t[b] - t[a]) / 2;
         return;
-    double s = -b / (2 * a);
-    if (s < t0 - t1 || s > t2 - t1) /* not this extreme's parabola: keep the sample */
+    }
+    double h = t[i + 1] - t[i - 1], s0 = (t[i - 1] - t[i]) / h, s2 = (t[i + 1] - t[i]) / h;
+    double d0 = x[i - 1] - x[i], d2 = x[i + 1] - x[i];
+    /* x = x_i + b s + a s^2 through (s0, d0), (0, 0), (s2, d2) */
+    double a = (d2 / s2 - d0 / s0) / (s2 - s0), b = d0 / s0 - a * s0;
+    if (!(a != 0) || !isfinite(a) || !isfinite(b))
         return;
-    *tv = t1 + s;
-    *xv = x1 + b * s + a * s * s;
+    double s = -b / (2 * a), v = x[i] + s * (b + a * s);
+    if (s < s0 || s > s2 || !isfinite(v)) /* not this extreme's parabola: keep the sample */
+        return;
+    *tv = t[i] + s * h;
+    *xv = v;
 }
 
-static imd_status push(imd_peaks *p, size_t *cap, const double *t, const double *x, size_t i,
-                       int sign, imd_err *err)
+static imd_status push(imd_peaks *p, size_t *cap, const double *t, const double *x, size_t n,
+                       size_t i, int sign, imd_err *err)
 {
     if (p->n == *cap) {
         size_t c = *cap ? 2 * *cap : 64;
@@ -38,7 +49,7 @@ static imd_status push(imd_peaks *p, size_t *cap, const double *t, const double 
         p->peak = q, *cap = c;
     }
     imd_peak *k = &p->peak[p->n++];
-    vertex(t, x, i, &k->t, &k->value);
+    vertex(t, x, n, i, &k->t, &k->value);
     k->sign = sign;
     k->period = k->frequency = k->damping = NAN;
     return IMD_OK;
@@ -64,7 +75,7 @@ static imd_status close_excursion(imd_peaks *out, size_t *cap, const excursion *
         return IMD_OK;
     if ((e->cut_start && !(top - e->before > band)) || !(top - after > band))
         return IMD_OK;
-    return push(out, cap, t, x, e->best, e->side, err);
+    return push(out, cap, t, x, n, e->best, e->side, err);
 }
 
 imd_status imd_peaks_find(const double *t, const double *x, size_t n, double about, double band,
@@ -105,7 +116,8 @@ imd_status imd_peaks_find(const double *t, const double *x, size_t n, double abo
     }
     /* the seed counts from the second peak after the start (Sec. 2.3.7) */
     out->first = 1;
-    double sp = 0, sf = 0, sz = 0, sa = 0;
+    /* running means: no sum of huge values overflows */
+    double mp = 0, mf = 0, mz = 0, ma = 0;
     for (size_t i = out->first; i + 2 < out->n; i++) {
         imd_peak *k = &out->peak[i];
         double a0 = fabs(k->value - about), a1 = fabs(out->peak[i + 2].value - about);
@@ -113,18 +125,15 @@ imd_status imd_peaks_find(const double *t, const double *x, size_t n, double abo
         k->period = out->peak[i + 2].t - k->t;
         k->frequency = 1 / k->period;
         k->damping = delta / sqrt(4 * M_PI * M_PI + delta * delta);
-        sp += k->period, sf += k->frequency, sz += k->damping;
-        out->pairs++;
+        double c = (double)++out->pairs;
+        mp += (k->period - mp) / c, mf += (k->frequency - mf) / c, mz += (k->damping - mz) / c;
     }
-    if (out->pairs) {
-        out->mean_period = sp / (double)out->pairs;
-        out->mean_frequency = sf / (double)out->pairs;
-        out->mean_damping = sz / (double)out->pairs;
-    }
+    if (out->pairs)
+        out->mean_period = mp, out->mean_frequency = mf, out->mean_damping = mz;
     for (size_t i = out->first; i < out->n; i++)
-        sa += fabs(out->peak[i].value - about);
+        ma += (fabs(out->peak[i].value - about) - ma) / (double)(i - out->first + 1);
     if (out->n > out->first)
-        out->mean_amplitude = sa / (double)(out->n - out->first);
+        out->mean_amplitude = ma;
     if (out->n)
         out->last_amplitude = fabs(out->peak[out->n - 1].value - about);
     return IMD_OK;

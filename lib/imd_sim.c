@@ -28,9 +28,9 @@ imd_status imd_sim_initial(const imd_model *m, const imd_sim_ic *ic, double *y, 
 {
     double z = m->z_imu + ic->point_z, apex = m->z_base - m->h_c;
     if (!(z >= apex && z <= m->z_nose))
-        return imd_err_set(err, IMD_EINPUT, NULL, 0,
-                           "the initial conditions' point lies %g m from the IMU's origin, %g m "
-                           "from O: off the body (apex %g m, nose %g m)",
+        return imd_err_set(err, IMD_EINPUT, ic->source, ic->line,
+                           "point_z_m: the initial conditions' point lies %g m from the IMU's "
+                           "origin, %g m from O: off the body (apex %g m, nose %g m)",
                            ic->point_z, z, apex, m->z_nose);
     *z_P = z;
     double e[3] = {ic->phi, ic->theta, ic->psi};

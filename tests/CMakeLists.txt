@@ -1,7 +1,7 @@
 add_subdirectory(fuzz)
 
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
-foreach(t frames tape stream layout listing opt curve calib spectrum kin fit chain sim peaks flight hysteresis)
+foreach(t frames tape stream layout listing opt curve calib spectrum kin fit chain sim peaks flight hysteresis compare)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
   target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}"
@@ -452,6 +452,6 @@ imd_cli(compare_one_operand 2 --one-line --stderr "2 streams wanted, 1 given" --
 imd_cli(compare_window 2 --one-line --stderr "--t1 must lie after --t0" -- compare --t0 5 --t1 2 a b)
 imd_cli(compare_not_ours 3 --one-line --stderr "tones.csv: not a stream of kin's or sim's" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && compare $IMD_WORK/a tests/data/tones.csv")
 imd_cli(compare_no_column 3 --one-line --stderr "no column 'u_P_m_s': not a stream of kin's or sim's" -- sh -c "${SIMB} --until 2 | sed 's/,u_P_m_s,/,uu_P_m_s,/' > $IMD_WORK/a && compare $IMD_WORK/a $IMD_WORK/a")
-imd_cli(compare_no_common 3 --one-line --stderr "no common time with" -- sh -c "${SIMB} --until 5 > $IMD_WORK/a && ${SIMB} --set initial_conditions.t_s=10 --until 15 > $IMD_WORK/b && compare $IMD_WORK/a $IMD_WORK/b")
+imd_cli(compare_no_common 3 --one-line --stderr "no common time of two samples with" -- sh -c "${SIMB} --until 5 > $IMD_WORK/a && ${SIMB} --set initial_conditions.t_s=10 --until 15 > $IMD_WORK/b && compare $IMD_WORK/a $IMD_WORK/b")
 imd_cli(compare_missing_file 4 --one-line --stderr "cannot open" -- compare tests/data/nonexistent.csv tests/data/nonexistent.csv)
 imd_cli(compare_help 0 --stdout-has "Usage: compare [OPTION]... MEASURED SIMULATED" -- compare --help)

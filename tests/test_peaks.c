@@ -89,10 +89,40 @@ static void test_edges(void)
     imd_peaks_free(&pk);
 }
 
+/* A flat top is a plateau's middle, never an overshoot; a time step of 1e-300 s or
+ * values of 1e300 give finite answers. */
+static void test_plateau_and_scale(void)
+{
+    static const double v[] = {0, 5, 10, 10, 10, 5, 0, -5, -10, -5, 0, 5, 10, 5, 0};
+    size_t n = sizeof v / sizeof v[0];
+    for (size_t i = 0; i < n; i++)
+        t[i] = 0.1 * (double)i, x[i] = v[i];
+    imd_peaks pk;
+    imd_err err = {0};
+    CHECK_INT(imd_peaks_find(t, x, n, 0, 0, &pk, &err), IMD_OK);
+    CHECK_INT(pk.n, 3);
+    CHECK_NEAR(pk.peak[0].t, 0.3, 1e-12);
+    CHECK_NEAR(pk.peak[0].value, 10, 0);
+    imd_peaks_free(&pk);
+    damped(401, 0.1, 1, 0.184, 0.008, 0.4); /* the same flight at 1e-300 s and 1e300 */
+    CHECK_INT(imd_peaks_find(t, x, 401, 0, 0, &pk, &err), IMD_OK);
+    imd_peaks ref = pk;
+    damped(401, 1e-300, 1e300, 0.184e299, 0.008, 0.4);
+    CHECK_INT(imd_peaks_find(t, x, 401, 0, 0, &pk, &err), IMD_OK);
+    CHECK(isfinite(pk.mean_frequency) && isfinite(pk.mean_damping) && isfinite(pk.mean_amplitude));
+    CHECK_INT(pk.n, ref.n);
+    CHECK_NEAR(pk.mean_frequency / 1e299 / ref.mean_frequency, 1, 1e-9);
+    CHECK_NEAR(pk.mean_damping, ref.mean_damping, 1e-9);
+    CHECK_NEAR(pk.mean_amplitude / 1e300 / ref.mean_amplitude, 1, 1e-9);
+    imd_peaks_free(&pk);
+    imd_peaks_free(&ref);
+}
+
 int main(void)
 {
     test_damped();
     test_band();
     test_edges();
+    test_plateau_and_scale();
     return TEST_REPORT();
 }

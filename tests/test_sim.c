@@ -177,7 +177,7 @@ static void test_invariants(void)
     if (load(&m))
         { fail_here(__LINE__); return; }
     m.aero_off = 1, m.g = 0, m.rtol = m.atol = 1e-12;
-    imd_sim_ic ic = {0, 0, 0.2, 0.3, 0.1, 1.5, -0.7, 4, 0.05, -0.08, 0.3, 0, 0, 0};
+    imd_sim_ic ic = {.phi = 0.2, .theta = 0.3, .psi = 0.1, .u = 1.5, .v = -0.7, .w = 4, .p = 0.05, .q = -0.08, .r = 0.3};
     imd_sim_result res;
     if (run(&m, &ic, &R, &res) || R.n != 401)
         { fail_here(__LINE__); return; }
@@ -472,6 +472,66 @@ static void test_wind(void)
     imd_model_free(&m);
 }
 
+/* The baseline turned into the roll plane flies the same flight: phi = -theta,
+ * p = -q, v = u, Y = X (the lateral forces and moments, every one of them). */
+static void test_lateral(void)
+{
+    imd_model m;
+    if (load(&m)) {
+        fail_here(__LINE__);
+        return;
+    }
+    imd_sim_result res;
+    imd_sim_ic ic = m.ic;
+    if (run(&m, &ic, &R, &res))
+        fail_here(__LINE__);
+    ic.phi = -ic.theta, ic.theta = 0, ic.v = ic.u, ic.u = 0;
+    if (run(&m, &ic, &R2, &res) || R.n != R2.n || R.n != 401) {
+        fail_here(__LINE__);
+        return;
+    }
+    double worst = 0;
+    for (long i = 0; i < R.n; i++) {
+        const imd_kin_state *a = &R.s[i], *b = &R2.s[i];
+        double d[] = {b->phi + a->theta, b->p + a->q, b->v - a->u, b->vP - a->uP, b->Y - a->X,
+                      b->Z - a->Z, b->theta, b->X};
+        for (size_t k = 0; k < sizeof d / sizeof d[0]; k++)
+            worst = fmax(worst, fabs(d[k]));
+    }
+    printf("the baseline in the roll plane: the same flight to %.2g\n", worst);
+    CHECK(worst <= 1e-9);
+    imd_model_free(&m);
+}
+
+/* The measured moment: Ayres' C_MA moved from the apex to O (L922), C_M0 = C_MA -
+ * (l_AO / D_p) C_N with l_AO = 0.75 h_c; and the printed Eqn 2.8's angle. */
+static void test_measured_moment(void)
+{
+    imd_model m;
+    if (load(&m)) {
+        fail_here(__LINE__);
+        return;
+    }
+    m.g = 0, m.C_Ns = m.C_Ts = 0, m.moment = IMD_MOMENT_MEASURED;
+    double alpha = 20 * M_PI / 180, V = 6, u = V * sin(alpha), w = V * cos(alpha);
+    double y[13] = {1, 0, 0, 0, u, 0, w, 0, 0, 0, 0, 0, 0}, dy[13];
+    imd_sim_loads ld;
+    CHECK_INT(imd_sim_derivs(&m, 7.7, y, dy, &ld), 0);
+    double cn, ct, cm, qSD = 0.5 * m.rho * V * V * m.S_p * m.D_p;
+    imd_canopy_eval(&m.table, alpha, &cn, &ct, &cm);
+    CHECK_NEAR(ld.alpha, alpha, 1e-12);
+    CHECK_NEAR(ld.M[1], (cm - 0.75 * m.h_c / m.D_p * cn) * qSD, 1e-9 * qSD);
+    CHECK_NEAR(ld.F[0], cn * qSD / m.D_p, 1e-9 * qSD);
+    CHECK_NEAR(ld.F[2], -ct * qSD / m.D_p, 1e-9 * qSD);
+    m.moment = IMD_MOMENT_COUPLE; /* the forces at the cp, O: no moment from them */
+    CHECK_INT(imd_sim_derivs(&m, 7.7, y, dy, &ld), 0);
+    CHECK_NEAR(ld.M[1], 0, 1e-12);
+    m.alpha_def = IMD_ALPHA_PRINTED; /* atan(sqrt(u^2 + v^2) / V_rcp) */
+    CHECK_INT(imd_sim_derivs(&m, 7.7, y, dy, &ld), 0);
+    CHECK_NEAR(ld.alpha, atan(sin(alpha)), 1e-12);
+    imd_model_free(&m);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -488,5 +548,7 @@ int main(void)
     test_beyond_table();
     test_tables();
     test_wind();
+    test_lateral();
+    test_measured_moment();
     return TEST_REPORT();
 }

@@ -81,10 +81,16 @@ static void write_summary(imd_out *out, const imd_comparison *c, const imd_track
     imd_format_double(b, sizeof b, c->t1);
     imd_out_meta(out, "compare.window", "t0=%s t1=%s rows=%zu simulated=%s", a, b, c->n,
                  c->resampled ? "interpolated" : "as given");
+    char r[32];
     imd_format_double(a, sizeof a, c->fallen[0]);
     imd_format_double(b, sizeof b, c->fallen[1]);
     imd_format_double(d, sizeof d, c->fallen[1] - c->fallen[0]);
-    imd_out_meta(out, "compare.fallen_m", "measured=%s simulated=%s difference=%s", a, b, d);
+    imd_format_double(r, sizeof r, c->t_release);
+    imd_out_meta(out, "compare.fallen_m", "measured=%s simulated=%s difference=%s since_t_s=%s",
+                 a, b, d, r);
+    imd_format_double(a, sizeof a, c->window_fallen[0]);
+    imd_format_double(b, sizeof b, c->window_fallen[1]);
+    imd_out_meta(out, "compare.window_fallen_m", "measured=%s simulated=%s", a, b);
     imd_format_double(a, sizeof a, c->descent[0]);
     imd_format_double(b, sizeof b, c->descent[1]);
     imd_out_meta(out, "compare.descent_m_s", "measured=%s simulated=%s", a, b);
@@ -116,9 +122,11 @@ static void say_summary(const imd_comparison *c)
 {
     fprintf(stderr, "compare: %zu rows, t = %g-%g s%s\n", c->n, c->t0, c->t1,
             c->resampled ? " (the simulated stream interpolated)" : "");
-    fprintf(stderr, "compare: distance fallen by P at t = %g s: measured %.1f m, simulated %.1f m "
-                    "(%+.1f %%); mean descent %.2f and %.2f m/s\n",
-            c->t1, c->fallen[0], c->fallen[1], 100 * (c->fallen[1] / c->fallen[0] - 1),
+    fprintf(stderr, "compare: distance fallen by P from t = %g s to %g s: measured %.1f m, "
+                    "simulated %.1f m (%+.1f %%); over the window %.1f and %.1f m, mean descent "
+                    "%.2f and %.2f m/s\n",
+            c->t_release, c->t1, c->fallen[0], c->fallen[1],
+            100 * (c->fallen[1] / c->fallen[0] - 1), c->window_fallen[0], c->window_fallen[1],
             c->descent[0], c->descent[1]);
     static const int col[IMD_CMP_NOSC] = {IMD_CMP_PHI, IMD_CMP_THETA, IMD_CMP_ATTITUDE};
     for (int k = 0; k < IMD_CMP_NOSC; k++) {
@@ -229,6 +237,19 @@ int main(int argc, char **argv)
     for (int w = 0; w < 2; w++)
         if (load(&table[w], &track[w], args.operand[w], &err))
             goto fail;
+    /* P must be one point: kin's reference point, sim's start (both from the IMU's origin) */
+    const char *point[2];
+    for (int w = 0; w < 2; w++) {
+        point[w] = imd_in_meta(&table[w].in, "kin.point_z_m");
+        if (!point[w])
+            point[w] = imd_in_meta(&table[w].in, "sim.point_z_m");
+    }
+    if (point[0] && point[1] && strtod(point[0], NULL) != strtod(point[1], NULL)) {
+        imd_err_set(&err, IMD_EINPUT, table[1].in.name, 0,
+                    "its P lies %s m from the IMU's origin, %s's %s m: not one point", point[1],
+                    table[0].in.name, point[0]);
+        goto fail;
+    }
     const imd_track *tr[2] = {&track[0], &track[1]};
     if (imd_compare_run(&track[0], &track[1], t0, t1, band, &cmp, &err))
         goto fail;

@@ -104,7 +104,7 @@ int main(int argc, char **argv)
     if (imd_table_numbers(&table, (size_t)ct, t, &missing, &err) ||
         imd_table_numbers(&table, (size_t)cx, x, &missing, &err))
         goto fail;
-    double sum = 0;
+    double mean = 0;
     for (size_t r = 0; r < table.nrows; r++) {
         if (isnan(t[r]) || (r && !(t[r] > t[r - 1]))) {
             imd_err_set(&err, IMD_EINPUT, table.in.name, table.line[r],
@@ -118,10 +118,11 @@ int main(int argc, char **argv)
                         "column '%s' is missing at t = %g s: peaks need every sample", col, t[r]);
             goto fail;
         }
-        t[n] = t[r], x[n] = x[r], sum += x[r], n++;
+        t[n] = t[r], x[n] = x[r], n++;
+        mean += (x[r] - mean) / (double)n; /* a running mean: no sum overflows */
     }
-    if (about_mean && n)
-        about = sum / (double)n;
+    if (about_mean)
+        about = mean;
     if (imd_peaks_find(t, x, n, about, band, &pk, &err))
         goto fail;
 
