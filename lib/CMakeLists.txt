@@ -1,4 +1,14 @@
+# The power-of-ten table of imd_num, computed exactly at build time.
+add_executable(imd_num_gen imd_num_gen.c)
+target_include_directories(imd_num_gen PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/imd_num_pow10.c
+  COMMAND imd_num_gen > ${CMAKE_CURRENT_BINARY_DIR}/imd_num_pow10.c
+  DEPENDS imd_num_gen
+  COMMENT "Writing the power-of-ten table of imd_num")
+
 add_library(imudrop STATIC
+  ${CMAKE_CURRENT_BINARY_DIR}/imd_num_pow10.c
+  imd_num.c
   imd_err.c
   imd_opt.c
   imd_stream.c

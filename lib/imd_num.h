@@ -1,0 +1,55 @@
+/* imd_num: the number text of the streams, fast and exact (docs/formats.md:
+ * "numbers that round-trip").
+ *
+ * Writing: imd_num_format writes the bytes of "%.15g" when they read back to
+ * the same double, else those of "%.17g", byte for byte what printf writes,
+ * without printf: the value times a power of ten from a table of 128-bit
+ * mantissas, correctly rounded to 15 and 17 digits, and the round trip of the
+ * 15 decided against the double's rounding interval.  Where the table's
+ * truncation leaves a decision in doubt (ties, a 15-digit decimal on the
+ * interval's edge), it falls back to snprintf and strtod, which define it.
+ *
+ * Reading: imd_num_strtod is strtod, exact: a plain decimal of at most 19
+ * significant digits is read by Clinger's fast path (an exact double times an
+ * exact power of ten) or Eisel and Lemire's (the same table; Lemire 2021,
+ * "Number parsing at a gigabyte per second"); anything else, and the rare
+ * case the second cannot be sure of, goes to strtod. */
+#ifndef IMD_NUM_H
+#define IMD_NUM_H
+
+#include <stddef.h>
+
+/* The table: 10^q for q in this range (the reader needs -342..308, the
+ * formatter -292..340: subnormals). */
+#define IMD_NUM_POW10_MIN (-342)
+#define IMD_NUM_POW10_MAX 340
+
+/* the buffer of imd_num_format: its longest result (24 bytes and the NUL)
+ * and room for its fixed-size moves */
+#define IMD_NUM_BUF 48
+
+/* floor(log2(10^q)) for |q| <= 1000 (checked by the table's generator) */
+static inline int imd_num_log2_pow10(int q)
+{
+    return (q * 217706) >> 16; /* 217706 / 2^16 ~ log2(10); >> floors (gcc, clang) */
+}
+
+/* "%.15g" of value when that reads back as value, else "%.17g", into buf
+ * (IMD_NUM_BUF bytes); returns the length. */
+int imd_num_format(char *buf, double value);
+
+/* The same by snprintf and strtod: the definition, and the fallback. */
+int imd_num_format_printf(char *buf, double value);
+
+/* The fast path alone: the length, or 0 where it cannot be sure (then buf
+ * holds nothing). */
+int imd_num_format_fast(char *buf, double value);
+
+/* strtod(s, end), the same result and end, faster on plain decimals. */
+double imd_num_strtod(const char *s, char **end);
+
+/* The fast path alone: 1 and *value when s is wholly a plain decimal
+ * ([+-]digits[.digits][(e|E)[+-]digits]) read exactly; 0 when strtod must. */
+int imd_num_parse_fast(const char *s, double *value);
+
+#endif
