@@ -8,6 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_num.h"
+
 /* ---- writing ---------------------------------------------------------------------------- */
 
 enum { OUT_BUFFER = 1 << 16 };
@@ -160,10 +162,16 @@ int imd_format_double(char *buf, size_t size, double value)
         value = 0; /* -0 is written 0: a sign on nothing is noise in a table */
     /* 15 significant digits when they read back to the same double (0.1, not
      * 0.10000000000000001), else 17, which always do; 16 is not tried: it
-     * seldom helps and costs another printf and strtod on every number */
-    int n = snprintf(buf, size, "%.15g", value);
-    if (strtod(buf, NULL) != value)
-        n = snprintf(buf, size, "%.17g", value);
+     * seldom helps.  imd_num writes printf's bytes without printf. */
+    if (size >= IMD_NUM_BUF)
+        return imd_num_format(buf, value);
+    char tmp[IMD_NUM_BUF];
+    int n = imd_num_format(tmp, value);
+    if (size) { /* snprintf's truncation */
+        size_t c = (size_t)n < size ? (size_t)n : size - 1;
+        memcpy(buf, tmp, c);
+        buf[c] = '\0';
+    }
     return n;
 }
 
@@ -173,7 +181,7 @@ void imd_out_double(imd_out *out, double value)
         imd_out_missing(out);
         return;
     }
-    char tmp[32];
+    char tmp[IMD_NUM_BUF];
     int n = imd_format_double(tmp, sizeof tmp, value);
     separator(out);
     put(out, tmp, (size_t)n);
@@ -546,7 +554,7 @@ imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missi
     }
     char *end;
     errno = 0;
-    double x = strtod(s, &end);
+    double x = imd_num_strtod(s, &end);
     if (end == s || *end)
         return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
                            "column '%s': '%s' is not a number", in->cols[col], s);
