@@ -3,23 +3,44 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 /* ---- one line --------------------------------------------------------------------------- */
 
-/* hex digit value + 1, 0 for a character that is not one */
-static const unsigned char hex_plus_one[256] = {
-    ['0'] = 1, ['1'] = 2, ['2'] = 3, ['3'] = 4, ['4'] = 5, ['5'] = 6, ['6'] = 7, ['7'] = 8,
-    ['8'] = 9, ['9'] = 10, ['A'] = 11, ['B'] = 12, ['C'] = 13, ['D'] = 14, ['E'] = 15,
-    ['F'] = 16, ['a'] = 11, ['b'] = 12, ['c'] = 13, ['d'] = 14, ['e'] = 15, ['f'] = 16};
+/* 0x10 | the value of a hex digit, 0 for a character that is not one (the
+ * 0x10 survives an AND of any number of digits, and only of digits) */
+static const unsigned char hex_bits[256] = {
+    ['0'] = 0x10, ['1'] = 0x11, ['2'] = 0x12, ['3'] = 0x13, ['4'] = 0x14, ['5'] = 0x15,
+    ['6'] = 0x16, ['7'] = 0x17, ['8'] = 0x18, ['9'] = 0x19, ['A'] = 0x1A, ['B'] = 0x1B,
+    ['C'] = 0x1C, ['D'] = 0x1D, ['E'] = 0x1E, ['F'] = 0x1F, ['a'] = 0x1A, ['b'] = 0x1B,
+    ['c'] = 0x1C, ['d'] = 0x1D, ['e'] = 0x1E, ['f'] = 0x1F};
 
 static inline int hex_value(char c)
 {
-    return hex_plus_one[(unsigned char)c] - 1;
+    unsigned v = hex_bits[(unsigned char)c];
+    return v ? (int)(v & 15) : -1;
 }
 
 static inline int is_space(char c)
 {
     return c == ' ' || c == '\t';
+}
+
+/* nb bytes "XX XX ... XX" (single spaces) at f into bytes: 1, or 0 when
+ * the field breaks that form (bytes then holds anything).  Inlined with nb
+ * constant, the loop unrolls. */
+static inline __attribute__((always_inline)) int hex_bytes(const char *f, int nb, uint8_t *bytes)
+{
+    unsigned digits = 0x10, seps = 0;
+#pragma GCC unroll 16
+    for (int k = 0; k < nb; k++) {
+        unsigned hi = hex_bits[(unsigned char)f[3 * k]], lo = hex_bits[(unsigned char)f[3 * k + 1]];
+        digits &= hi & lo;
+        bytes[k] = (uint8_t)(hi << 4 | (lo & 15)); /* used only when both are digits */
+        if (k + 1 < nb)
+            seps |= (unsigned char)f[3 * k + 2] ^ ' ';
+    }
+    return digits && !seps;
 }
 
 static imd_line_kind damaged(imd_line *out, const char *fmt, long a, long b)
@@ -66,21 +87,16 @@ imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram,
     out->addr = addr;
     while (n > p && is_space(s[n - 1]))
         n--;
-    if ((n - p + 1) % 3 == 0 && (n - p + 1) / 3 <= 16) {
-        /* the common case: bytes separated by single spaces, checked without branches */
-        int nb = (int)((n - p + 1) / 3), nonhex = 0, seps = 0;
-        uint8_t bytes[16];
-        for (int k = 0; k < nb; k++) {
-            const char *f = s + p + 3 * k;
-            int hi = hex_plus_one[(unsigned char)f[0]] - 1, lo = hex_plus_one[(unsigned char)f[1]] - 1;
-            nonhex |= hi | lo; /* negative once any is not a hex digit */
-            bytes[k] = (uint8_t)((hi & 15) << 4 | (lo & 15)); /* used only when both are digits */
+    if (n - p == 47) {
+        /* the commonest case, 16 bytes separated by single spaces: a loop of
+         * constant count, unrolled, checked without branches */
+        if (hex_bytes(s + p, 16, out->bytes)) {
+            out->nbytes = 16;
+            p = n;
         }
-        for (int k = 0; k + 1 < nb; k++)
-            seps |= s[p + 3 * k + 2] ^ ' ';
-        int bad = nonhex < 0 || seps;
-        if (!bad) {
-            memcpy(out->bytes, bytes, (size_t)nb);
+    } else if ((n - p + 1) % 3 == 0 && (n - p + 1) / 3 <= 16) {
+        int nb = (int)((n - p + 1) / 3);
+        if (hex_bytes(s + p, nb, out->bytes)) {
             out->nbytes = nb;
             p = n;
         }
@@ -123,6 +139,22 @@ imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram,
 }
 
 /* ---- the listing ------------------------------------------------------------------------ */
+
+/* calloc, and for a large block a hint that the kernel back it with huge
+ * pages: a memory of tens of MiB is otherwise tens of thousands of page
+ * faults, a third of a large decode's time */
+static void *big_calloc(size_t n)
+{
+    void *p = calloc(n, 1);
+#ifdef MADV_HUGEPAGE
+    if (p && n >= (4u << 20)) {
+        uintptr_t a = ((uintptr_t)p + 4095) & ~(uintptr_t)4095, e = ((uintptr_t)p + n) & ~(uintptr_t)4095;
+        if (e > a)
+            madvise((void *)a, e - a, MADV_HUGEPAGE); /* a hint: its failure changes nothing */
+    }
+#endif
+    return p;
+}
 
 static int bit_get(const uint8_t *set, uint64_t i)
 {
@@ -175,7 +207,7 @@ static imd_status new_dump(imd_tape *t, imd_err *err)
             return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         t->dumps_cap = cap;
     }
-    uint8_t *value = calloc(t->size, 1);
+    uint8_t *value = big_calloc(t->size);
     uint8_t *known = calloc(t->size / 8 + 1, 1);
     if (!value || !known) {
         free(value);
@@ -271,12 +303,39 @@ static imd_status end_line(imd_tape *t, const char *text, size_t len, imd_err *e
     return IMD_OK;
 }
 
-/* 1 when every byte of [p, e) is printable ASCII (0x20-0x7E): eight at a
- * time, with the exact byte-wise comparisons of "Bit Twiddling Hacks"
- * (hasless(x, 0x20) and hasmore(x, 0x7E)). */
-static int all_printable(const unsigned char *p, const unsigned char *e)
+/* ---- the fast path: whole clean lines, eight bytes at a time ---------------------------- */
+
+static const uint64_t ones = 0x0101010101010101ULL, highs = 0x8080808080808080ULL,
+                      lows = 0x7F7F7F7F7F7F7F7FULL;
+
+/* the high bit of each byte of x (7-bit bytes) that equals c, exactly */
+static inline uint64_t bytes_equal(uint64_t x, unsigned char c)
 {
-    const uint64_t ones = 0x0101010101010101ULL, highs = 0x8080808080808080ULL;
+    uint64_t v = x ^ (ones * c);
+    return ~(((v & lows) + lows) | v | lows);
+}
+
+/* The first line end (LF or CR, after the parity bit is masked) in [p, e),
+ * or e. */
+static const unsigned char *find_eol(const unsigned char *p, const unsigned char *e)
+{
+    for (; e - p >= 8; p += 8) {
+        uint64_t x;
+        memcpy(&x, p, 8);
+        x &= lows;
+        uint64_t hit = bytes_equal(x, '\n') | bytes_equal(x, '\r');
+        if (hit)
+            return p + (__builtin_ctzll(hit) >> 3); /* little-endian: the lowest byte first */
+    }
+    for (; p < e; p++)
+        if ((*p & 0x7F) == '\n' || (*p & 0x7F) == '\r')
+            return p;
+    return e;
+}
+
+/* 1 when every byte of [p, e) is printable ASCII (0x20-0x7E), no parity bit */
+static int all_plain(const unsigned char *p, const unsigned char *e)
+{
     uint64_t bad = 0;
     for (; e - p >= 8; p += 8) {
         uint64_t x;
@@ -289,35 +348,98 @@ static int all_printable(const unsigned char *p, const unsigned char *e)
     return bad == 0;
 }
 
+/* 1 when every byte of [p, e), its parity bit masked, is printable ASCII
+ * (0x20-0x7E: no fill, no control character); *parity is set when a byte
+ * had its high bit set.  Eight at a time, with the exact byte-wise
+ * comparisons of "Bit Twiddling Hacks" (hasless(x, 0x20), hasmore(x, 0x7E)). */
+static int all_printable(const unsigned char *p, const unsigned char *e, int *parity)
+{
+    uint64_t bad = 0, high = 0;
+    for (; e - p >= 8; p += 8) {
+        uint64_t x;
+        memcpy(&x, p, 8);
+        high |= x;
+        x &= lows;
+        bad |= ((x - ones * 0x20) & ~x) | (x + ones * (127 - 0x7E));
+    }
+    bad &= highs;
+    for (; p < e; p++) {
+        high |= *p;
+        bad |= (unsigned)((*p & 0x7F) - 0x20) >= 0x5F;
+    }
+    *parity = (high & highs) != 0;
+    return bad == 0;
+}
+
+/* The fast path: a clean line wholly in [p, end) is parsed in place (or, when
+ * the terminal kept a parity bit, from a masked copy); the bytes it took, or
+ * 0 to leave this line to the byte-at-a-time path. */
+static size_t fast_line(imd_tape *t, const unsigned char *p, const unsigned char *end,
+                        imd_status *s, imd_err *err)
+{
+    size_t window = (size_t)(end - p) < sizeof t->buf + 2 ? (size_t)(end - p) : sizeof t->buf + 2;
+    const unsigned char *e = memchr(p, '\n', window), *next;
+    if (e && all_plain(p, e - (e > p && e[-1] == '\r'))) {
+        /* the commonest lines: LF or CR LF after printable ASCII (memchr is
+         * faster than the search below; a CR or a parity bit before the LF
+         * fails the check) */
+        int crlf = e > p && e[-1] == '\r';
+        if (e == p && t->after_cr) {
+            t->after_cr = 0; /* the LF of a CR LF whose CR ended the last chunk or line */
+        } else {
+            t->after_cr = 0;
+            *s = end_line(t, (const char *)p, (size_t)(e - p - crlf), err);
+        }
+        return (size_t)(e + 1 - p);
+    }
+    e = find_eol(p, p + window);
+    if (e == p + window)
+        return 0; /* no line end in sight: long, or cut by the chunk */
+    if ((*e & 0x7F) == '\r') {
+        if (e + 1 == end)
+            return 0; /* is an LF next?  the next chunk says */
+        next = e + 1 + ((e[1] & 0x7F) == '\n');
+    } else {
+        next = e + 1;
+    }
+    int parity;
+    if (!all_printable(p, e, &parity))
+        return 0;
+    const char *text = (const char *)p;
+    char masked[sizeof t->buf + 2];
+    if (parity) {
+        for (size_t i = 0; i < (size_t)(e - p); i++)
+            masked[i] = (char)(p[i] & 0x7F);
+        text = masked;
+    }
+    int lone_cr = (*e & 0x7F) == '\r' && next == e + 1;
+    if (e == p && (*e & 0x7F) == '\n' && t->after_cr) {
+        t->after_cr = 0; /* the LF of a CR LF whose CR ended the last chunk or line */
+    } else {
+        t->after_cr = lone_cr; /* an LF may still follow, after fill */
+        *s = end_line(t, text, (size_t)(e - p), err);
+    }
+    return (size_t)(next - p);
+}
+
 imd_status imd_tape_feed(imd_tape *t, const void *data, size_t n, imd_err *err)
 {
     const unsigned char *p = data, *end = p + n;
-    imd_status s;
+    imd_status s = IMD_OK;
     while (p < end) {
         if (t->len == 0 && !t->overlong) {
-            /* the fast path: a clean line (printable ASCII up to LF or CR LF) wholly
-             * in this chunk is parsed in place.  Fill before it (the NUL after the
-             * monitor's CR LF) is skipped here: fill is ignored wherever it stands. */
-            while (p < end && (*p == 0 || *p == 0x7F))
+            /* fill before a line (the NUL after the monitor's CR LF) is skipped
+             * here: fill is ignored wherever it stands */
+            while (p < end && ((*p & 0x7F) == 0 || (*p & 0x7F) == 0x7F))
                 p++;
             if (p == end)
                 break;
-            const unsigned char *nl = memchr(p, '\n', (size_t)(end - p));
-            if (nl) {
-                const unsigned char *e = nl;
-                int crlf = e > p && e[-1] == '\r';
-                e -= crlf;
-                if (all_printable(p, e)) {
-                    if (e == p && !crlf && t->after_cr) {
-                        t->after_cr = 0; /* the LF of a CR LF whose CR ended the last chunk */
-                    } else {
-                        t->after_cr = 0;
-                        if ((s = end_line(t, (const char *)p, (size_t)(e - p), err)) != IMD_OK)
-                            return s;
-                    }
-                    p = nl + 1;
-                    continue;
-                }
+            size_t took = fast_line(t, p, end, &s, err);
+            if (s != IMD_OK)
+                return s;
+            if (took) {
+                p += took;
+                continue;
             }
         }
         /* the slow path, a byte at a time, into the line buffer */
@@ -450,8 +572,8 @@ imd_status imd_tape_reconcile(const imd_tape *t, imd_image *img, imd_err *err)
     memset(img, 0, sizeof *img);
     img->first = L->data.first;
     img->size = L->data.last - L->data.first + 1;
-    img->value = calloc(img->size, 1);
-    img->state = malloc(img->size);
+    img->value = big_calloc(img->size);
+    img->state = big_calloc(img->size);
     if (!img->value || !img->state) {
         imd_image_free(img);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");

@@ -2,6 +2,7 @@
  * dumps and their reconciliation. */
 #include <stdlib.h>
 
+#include "imd_listing.h"
 #include "imd_tape.h"
 #include "imd_test.h"
 
@@ -161,6 +162,61 @@ static void test_parity(void)
     }
 }
 
+/* Every shape of listing the format allows (imd_listing's line ends,
+ * parities, separators, cases, address widths, title and echo) of one memory
+ * of made-up bytes, fed whole and in chunks of awkward sizes: the fast path
+ * and the byte-at-a-time path must read the same lines and bytes. */
+static void test_every_shape(void)
+{
+    imd_layout L = f8_layout();
+    uint8_t mem[0x1400];
+    uint64_t z = 7;
+    for (size_t i = 0; i < sizeof mem; i++) {
+        z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+        mem[i] = (uint8_t)(z >> 56);
+    }
+    static const size_t steps[] = {1, 3, 61, 1 << 20};
+    int shapes = 0, bad = 0;
+    for (int eol = IMD_EOL_CRLF_NUL; eol <= IMD_EOL_LFCR; eol++)
+        for (int parity = IMD_PARITY_NONE; parity <= IMD_PARITY_MARK; parity++)
+            for (int v = 0; v < 8; v++) {
+                imd_listing_style st = imd_listing_style_f8();
+                st.eol = (imd_eol)eol;
+                st.parity = (imd_parity)parity;
+                st.copies = 1;
+                st.colon = v & 1;
+                st.lower = v >> 1 & 1;
+                st.addr_digits = v >> 2 & 1 ? 8 : 4;
+                st.title = v == 7 ? "DROP 02  2 OCT 79  1330" : NULL;
+                st.prompt = v == 7;
+                char *text = NULL;
+                size_t n = 0;
+                FILE *fp = open_memstream(&text, &n);
+                imd_listing_write(fp, &L, mem, &st, NULL);
+                fclose(fp);
+                long lines = -1;
+                for (size_t s = 0; s < sizeof steps / sizeof steps[0]; s++) {
+                    imd_tape t;
+                    imd_tape_init(&t, &L, NULL);
+                    feed(&t, text, n, steps[s]);
+                    int ok = t.ndumps == 1 && t.ndamaged == 0 && t.data_lines == 0x132 &&
+                             (lines < 0 || t.lines == lines);
+                    for (unsigned a = 0xE0; ok && a < 0x1400; a++)
+                        ok = known(&t, 0, a) && t.value[0][a] == mem[a];
+                    if (!ok && bad++ < 5)
+                        fprintf(stderr, "shape eol %d parity %d variant %d, chunks of %zu: "
+                                        "%ld lines, %ld data, %zu damaged\n",
+                                eol, parity, v, steps[s], t.lines, t.data_lines, t.ndamaged);
+                    lines = t.lines;
+                    imd_tape_free(&t);
+                }
+                free(text);
+                shapes++;
+            }
+    CHECK_INT(bad, 0);
+    CHECK_INT(shapes, 5 * 4 * 8);
+}
+
 static void test_damaged_lines_reported(void)
 {
     const char *text = "DROP 10\n00E0 01 02\n00F0 0G 04\n0100 05 06\n0110 7\n";
@@ -279,6 +335,7 @@ int main(void)
     test_line_grammar();
     test_line_ends_and_fill();
     test_parity();
+    test_every_shape();
     test_damaged_lines_reported();
     test_reconcile();
     test_range_format();
