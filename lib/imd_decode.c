@@ -213,13 +213,9 @@ void imd_decode_write(const imd_decode *dec, imd_out *out, const char *source)
     for (uint64_t k = 0; imd_frame_next(&r, code, flags); k++) {
         imd_out_time(out, k, L->rate_hz);
         int any = 0;
-        for (int c = 0; c < L->nchannels; c++) {
-            if (code[c] < 0)
-                imd_out_missing(out);
-            else
-                imd_out_int(out, code[c]);
+        imd_out_codes(out, code, (size_t)L->nchannels); /* a missing code is negative */
+        for (int c = 0; c < L->nchannels; c++)
             any |= flags[c];
-        }
         if (any) {
             imd_flags_format(L, flags, cell, sizeof cell);
             imd_out_text(out, cell);

@@ -103,24 +103,27 @@ void imd_out_header(imd_out *out, const char *const *names, size_t n)
     imd_out_end_row(out);
 }
 
-/* Decimal digits of u into buf (no terminator); returns their count.
- * printf is the bottleneck of a large decode, so the hot path avoids it. */
-static int format_uint(char *buf, uint64_t u)
-{
-    char tmp[20];
-    int n = 0;
-    do
-        tmp[n++] = (char)('0' + u % 10);
-    while (u /= 10);
-    for (int i = 0; i < n; i++)
-        buf[i] = tmp[n - 1 - i];
-    return n;
-}
-
 static const char two_digits[] = "00010203040506070809101112131415161718192021222324252627282930"
                                  "31323334353637383940414243444546474849505152535455565758596061"
                                  "6263646566676869707172737475767778798081828384858687888990919293"
                                  "949596979899";
+
+/* Decimal digits of u into buf (no terminator); returns their count.
+ * printf is the bottleneck of a large decode, so the hot path avoids it;
+ * two digits at a time. */
+static int format_uint(char *buf, uint64_t u)
+{
+    char tmp[20];
+    int n = 20;
+    for (; u >= 100; u /= 100)
+        memcpy(tmp + (n -= 2), two_digits + 2 * (u % 100), 2);
+    if (u >= 10)
+        memcpy(tmp + (n -= 2), two_digits + 2 * u, 2);
+    else
+        tmp[--n] = (char)('0' + u);
+    memcpy(buf, tmp + n, (size_t)(20 - n));
+    return 20 - n;
+}
 
 void imd_out_int(imd_out *out, long value)
 {
@@ -634,4 +637,52 @@ void imd_out_time(imd_out *out, uint64_t k, double rate_hz)
     }
     separator(out);
     put(out, tmp, (size_t)n);
+}
+
+void imd_out_codes(imd_out *out, const int *codes, size_t n)
+{
+    if (out->len + 12 * n + 4 > out->cap) /* a comma, up to 10 digits, a word's slack */
+        drain(out);
+    if (out->len + 12 * n + 4 > out->cap) { /* a tiny buffer: cell by cell */
+        for (size_t i = 0; i < n; i++)
+            codes[i] < 0 ? imd_out_missing(out) : imd_out_int(out, codes[i]);
+        return;
+    }
+    char *b = out->buf + out->len;
+    int fields = out->fields_in_row;
+    for (size_t i = 0; i < n; i++) {
+        if (fields++)
+            *b++ = ',';
+        if (codes[i] < 0)
+            continue;
+        unsigned v = (unsigned)codes[i];
+        if (v > 9999) {
+            b += format_uint(b, v);
+            continue;
+        }
+#if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+        /* four digits with leading zeros in one word (the SWAR division of
+         * imd_num: two 16-bit lanes of v / 100 and v % 100, then tens and
+         * units), the leading zeros shifted out, the word stored whole (the
+         * bytes past the digits are overwritten or unused) */
+        unsigned hi = v / 100;
+        uint32_t word = hi | (v - 100 * hi) << 16, tens = (word * 103 >> 10) & 0x000F000FU;
+        word = (word - tens * 10) << 8 | tens;
+        unsigned zeros = (unsigned)__builtin_ctz(word | 1U << 24) >> 3, digits = 4 - zeros;
+        word = (word | 0x30303030U) >> (8 * zeros);
+#else
+        char d[4];
+        unsigned hi = v / 100;
+        memcpy(d, two_digits + 2 * hi, 2);
+        memcpy(d + 2, two_digits + 2 * (v - 100 * hi), 2);
+        unsigned digits = 1 + (v >= 10) + (v >= 100) + (v >= 1000);
+        uint32_t word;
+        memcpy(&word, d, 4);
+        word <<= 8 * (4 - digits);
+#endif
+        memcpy(b, &word, 4);
+        b += digits;
+    }
+    out->fields_in_row = fields;
+    out->len = (size_t)(b - out->buf);
 }

@@ -45,6 +45,10 @@ void imd_out_history(imd_out *out, const char *tool, const char *version, const 
 void imd_out_header(imd_out *out, const char *const *names, size_t n);
 
 void imd_out_int(imd_out *out, long value);
+/* n cells of non-negative codes, each as imd_out_int writes it; a negative code is
+ * a missing (empty) cell.  decode's hot path: one buffer check a row, no
+ * branch on the number of digits. */
+void imd_out_codes(imd_out *out, const int *codes, size_t n);
 /* A decimal that reads back to the same double (imd_format_double); a
  * non-finite value is written as an empty (missing) cell. */
 void imd_out_double(imd_out *out, double value);

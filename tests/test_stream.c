@@ -204,9 +204,49 @@ static void test_read_errors(void)
     expect_error("a,b\n1,x\"y\n", 2, "malformed CSV", 0);
 }
 
+/* imd_out_codes writes what imd_out_int and imd_out_missing write, cell for
+ * cell, for every code and a missing one, in rows that cross the buffer */
+static void fill_codes(imd_out *out)
+{
+    for (int v = -1; v <= 10001; v += 8) {
+        int row[8];
+        for (int c = 0; c < 8; c++)
+            row[c] = v + c == 10001 ? 123456 : v + c;
+        imd_out_int(out, 1);
+        imd_out_codes(out, row, 8);
+        imd_out_end_row(out);
+    }
+}
+
+static void fill_ints(imd_out *out)
+{
+    for (int v = -1; v <= 10001; v += 8) {
+        imd_out_int(out, 1);
+        for (int c = 0; c < 8; c++) {
+            int x = v + c == 10001 ? 123456 : v + c;
+            if (x < 0)
+                imd_out_missing(out);
+            else
+                imd_out_int(out, x);
+        }
+        imd_out_end_row(out);
+    }
+}
+
+static void test_codes(void)
+{
+    size_t n1, n2;
+    char *a = write_to_string(fill_codes, &n1), *b = write_to_string(fill_ints, &n2);
+    CHECK(n1 == n2 && n1 > 50000 && memcmp(a, b, n1) == 0);
+    CHECK(strncmp(a, "1,,0,1,2,3,4,5,6\n1,7,8,9,10,", 28) == 0);
+    free(a);
+    free(b);
+}
+
 int main(void)
 {
     test_write();
+    test_codes();
     test_format_double();
     test_time_round_trip();
     test_read();
