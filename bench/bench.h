@@ -75,11 +75,12 @@ static inline int bench_in_child(int (*fn)(void *), void *arg)
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-/* A listing of smooth made-up codes, mid + amplitude sin(step k + c), filling
- * the layout's data (bench_decode, bench_pipeline).  0 on success. */
-static inline int bench_make_listing(const char *layout_path, const char *listing_path,
-                                     int copies, int digits, int mid, double amplitude,
-                                     double step, uint64_t *nframes)
+/* A listing of the layout's data in `style`: smooth made-up codes, mid +
+ * amplitude sin(step k + c), or (seed != 0) random bytes (bench_decode,
+ * bench_pipeline).  0 on success. */
+static inline int bench_write_listing(const char *layout_path, const char *listing_path,
+                                      const imd_listing_style *style, int mid, double amplitude,
+                                      double step, uint64_t seed, uint64_t *nframes)
 {
     imd_layout L;
     imd_err err = {0};
@@ -88,28 +89,67 @@ static inline int bench_make_listing(const char *layout_path, const char *listin
         return -1;
     }
     uint64_t frames = imd_frame_geometry_of(&L).frames, n = frames * (uint64_t)L.nchannels;
-    int *codes = malloc(sizeof(int) * n);
-    uint8_t *ram = calloc(L.ram.last - L.ram.first + 1, 1);
+    uint64_t size = L.ram.last - L.ram.first + 1;
+    int *codes = seed ? NULL : malloc(sizeof(int) * n);
+    uint8_t *ram = calloc(size, 1);
     int rc = -1;
-    if (codes && ram) {
-        for (uint64_t i = 0; i < n; i++) {
-            uint64_t k = i / (uint64_t)L.nchannels, c = i % (uint64_t)L.nchannels;
-            codes[i] = mid + (int)lround(amplitude * sin(step * (double)k + (double)c));
+    if ((codes || seed) && ram) {
+        if (seed) {
+            for (uint64_t i = 0; i < size; i++) { /* splitmix64, a byte at a time */
+                uint64_t z = (seed += 0x9E3779B97F4A7C15ULL);
+                z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+                z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+                ram[i] = (uint8_t)((z ^ (z >> 31)) >> 56);
+            }
+        } else {
+            for (uint64_t i = 0; i < n; i++) {
+                uint64_t k = i / (uint64_t)L.nchannels, c = i % (uint64_t)L.nchannels;
+                codes[i] = mid + (int)lround(amplitude * sin(step * (double)k + (double)c));
+            }
+            imd_pack_frames(&L, codes, frames, ram, NULL);
         }
-        imd_pack_frames(&L, codes, frames, ram, NULL);
-        imd_listing_style style = imd_listing_style_f8();
-        style.copies = copies;
-        style.addr_digits = digits;
         FILE *fp = fopen(listing_path, "wb");
-        rc = fp && imd_listing_write(fp, &L, ram, &style, NULL) == IMD_OK ? 0 : -1;
-        if (fp)
-            fclose(fp);
+        rc = fp && imd_listing_write(fp, &L, ram, style, NULL) == IMD_OK ? 0 : -1;
+        if (fp && fclose(fp) != 0)
+            rc = -1;
     }
     free(codes);
     free(ram);
     if (nframes)
         *nframes = frames;
     return rc;
+}
+
+/* The F8 style (CR LF NUL) with `copies` dumps and `digits`-digit addresses. */
+static inline int bench_make_listing(const char *layout_path, const char *listing_path,
+                                     int copies, int digits, int mid, double amplitude,
+                                     double step, uint64_t *nframes)
+{
+    imd_listing_style style = imd_listing_style_f8();
+    style.copies = copies;
+    style.addr_digits = digits;
+    return bench_write_listing(layout_path, listing_path, &style, mid, amplitude, step, 0,
+                               nframes);
+}
+
+/* The median of n values (sorted in place). */
+static inline double bench_median(double *v, int n)
+{
+    for (int i = 1; i < n; i++)
+        for (int j = i; j > 0 && v[j] < v[j - 1]; j--) {
+            double t = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = t;
+        }
+    return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+/* Repetitions of paired runs: BENCH_REPS, or `dflt`. */
+static inline int bench_reps(int dflt)
+{
+    const char *e = getenv("BENCH_REPS");
+    int n = e ? atoi(e) : dflt;
+    return n >= 1 && n <= 99 ? n : dflt;
 }
 
 static inline void bench_header(void)

@@ -1,8 +1,13 @@
-/* Benchmark of decode (docs/performance.md): prints wall time, throughput
- * and peak memory for
- *   - a large listing: a 26 MiB memory with 8-digit addresses, ~100 MB of text,
- *   - xxd -r on the same listing, the reference the target is set against,
- *   - the F8 listing of a drop: 5 KiB of memory, main dump and copy.
+/* Benchmark of decode (docs/performance.md): wall time, throughput and peak
+ * memory of decode and of `xxd -r` (the reference the target is set
+ * against) on one large memory of random bytes (26 MiB by default,
+ * BENCH_DECODE_MIB) written as a listing in every shape the tape format
+ * allows (../shared/formats/tape-listing.md): each line end, the colon
+ * separator, lower-case hex, 7- and 8-digit addresses, parity bits, a title,
+ * the command echo, leader and fill.  decode and xxd run in pairs, in
+ * alternating order, BENCH_REPS times (default 5) on each shape; the ratio
+ * is the median of the pairs' ratios, with their spread, and the worst shape
+ * is named.  Then the F8 listing of a drop (5 KiB of memory, 2 dumps).
  * Usage: bench_decode DECODE [WORKDIR]   (xxd is looked up on PATH) */
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,11 +40,56 @@ static const char *layout_text(const char *ram, const char *data)
     return text;
 }
 
-static int make_both(void *arg)
+typedef struct shape {
+    const char *name;
+    imd_eol eol;
+    imd_parity parity;
+    int digits, colon, lower, title, leader;
+} shape;
+
+/* Every shape of the format; the first is the F8 monitor's, widened to 8 digits. */
+static const shape shapes[] = {
+    {"CR LF NUL, 8-digit addresses (F8 style)", IMD_EOL_CRLF_NUL, IMD_PARITY_NONE, 8, 0, 0, 0, 0},
+    {"LF", IMD_EOL_LF, IMD_PARITY_NONE, 8, 0, 0, 0, 0},
+    {"CR LF", IMD_EOL_CRLF, IMD_PARITY_NONE, 8, 0, 0, 0, 0},
+    {"lone CR", IMD_EOL_CR, IMD_PARITY_NONE, 8, 0, 0, 0, 0},
+    {"LF CR (an empty line after each)", IMD_EOL_LFCR, IMD_PARITY_NONE, 8, 0, 0, 0, 0},
+    {"colon: ADDR: XX XX", IMD_EOL_CRLF_NUL, IMD_PARITY_NONE, 8, 1, 0, 0, 0},
+    {"lower-case hex", IMD_EOL_CRLF_NUL, IMD_PARITY_NONE, 8, 0, 1, 0, 0},
+    {"7-digit addresses", IMD_EOL_CRLF_NUL, IMD_PARITY_NONE, 7, 0, 0, 0, 0},
+    {"even parity", IMD_EOL_CRLF_NUL, IMD_PARITY_EVEN, 8, 0, 0, 0, 0},
+    {"mark parity", IMD_EOL_CRLF_NUL, IMD_PARITY_MARK, 8, 0, 0, 0, 0},
+    {"title, command echo, leader and fill", IMD_EOL_CRLF_NUL, IMD_PARITY_NONE, 8, 0, 0, 1, 1},
+    {"issue 15's: colon, CR LF, title, echo", IMD_EOL_CRLF, IMD_PARITY_NONE, 8, 1, 0, 1, 0},
+};
+enum { NSHAPES = sizeof shapes / sizeof shapes[0] };
+
+typedef struct job {
+    const char *layout, *listing;
+    const shape *shape;
+} job;
+
+static int make_shape(void *arg)
 {
-    char **paths = arg;
-    return bench_make_listing(paths[0], paths[1], 1, 8, 2048, 1500, 0.01, NULL) ||
-           bench_make_listing(paths[2], paths[3], 2, 4, 2048, 1500, 0.01, NULL);
+    const job *j = arg;
+    imd_listing_style st = imd_listing_style_f8();
+    st.copies = 1;
+    st.eol = j->shape->eol;
+    st.parity = j->shape->parity;
+    st.addr_digits = j->shape->digits;
+    st.colon = j->shape->colon;
+    st.lower = j->shape->lower;
+    st.title = j->shape->title ? "DROP 99  14 DEC 26  2100  BENCHMARK" : NULL;
+    st.prompt = j->shape->title;
+    st.leader = j->shape->leader ? 40 : 0;
+    st.fill = j->shape->leader ? 6 : 0;
+    return bench_write_listing(j->layout, j->listing, &st, 0, 0, 0, 15, NULL);
+}
+
+static int make_f8(void *arg)
+{
+    const job *j = arg;
+    return bench_make_listing(j->layout, j->listing, 2, 4, 2048, 1500, 0.01, NULL);
 }
 
 static double file_mb(const char *path)
@@ -53,17 +103,6 @@ static double file_mb(const char *path)
     return mb;
 }
 
-static bench_run best_of(int n, char *const argv[])
-{
-    bench_run best = bench_exec(argv, NULL, NULL);
-    for (int i = 1; i < n; i++) {
-        bench_run r = bench_exec(argv, NULL, NULL);
-        if (r.wall_s < best.wall_s)
-            best = r;
-    }
-    return best;
-}
-
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -74,26 +113,77 @@ int main(int argc, char **argv)
         bench_header();
     char *decode = argv[1];
     const char *dir = argc > 2 ? argv[2] : "/tmp";
-    char big_layout[512], big[512], f8_layout[512], f8[512];
+    const char *mib_env = getenv("BENCH_DECODE_MIB");
+    long mib = mib_env ? atol(mib_env) : 26;
+    if (mib < 1 || mib > 200)
+        mib = 26;
+    char big_layout[512], big[512], f8_layout[512], f8[512], ram[64], data[64];
     snprintf(big_layout, sizeof big_layout, "%s/bench-big.ini", dir);
     snprintf(big, sizeof big, "%s/bench-big.lst", dir);
     snprintf(f8_layout, sizeof f8_layout, "%s/bench-f8.ini", dir);
     snprintf(f8, sizeof f8, "%s/bench-f8.lst", dir);
-    char *paths[4] = {big_layout, big, f8_layout, f8};
-    if (write_file(big_layout, layout_text("0x00000000-0x01FFFFFF", "0x00000000-0x019FFFFF")) ||
-        write_file(f8_layout, layout_text("0x0000-0x13FF", "0x00E0-0x13FF")) ||
-        bench_in_child(make_both, paths) != 0) {
-        fprintf(stderr, "bench: cannot write the inputs in %s\n", dir);
+    snprintf(ram, sizeof ram, "0x00000000-0x%08lX", 2 * mib * 1048576 - 1);
+    snprintf(data, sizeof data, "0x00000000-0x%08lX", mib * 1048576 - 1);
+    if (write_file(big_layout, layout_text(ram, data)) ||
+        write_file(f8_layout, layout_text("0x0000-0x13FF", "0x00E0-0x13FF"))) {
+        fprintf(stderr, "bench: cannot write the layouts in %s\n", dir);
         return 1;
     }
-    char *dec_big[] = {decode, "-q", "-l", big_layout, big, NULL};
-    bench_run d = best_of(3, dec_big);
-    bench_row("decode", "listing, 26 MiB memory, 8-digit addresses", file_mb(big), "MB", d.wall_s,
-              d.rss_mb);
-    char *xxd[] = {"xxd", "-r", big, "/dev/null", NULL};
-    bench_run x = best_of(3, xxd);
-    bench_row("xxd -r", "the same listing (the reference)", file_mb(big), "MB", x.wall_s, x.rss_mb);
+    int reps = bench_reps(5), bad = 0, worst = -1, have_xxd = 1;
+    double worst_ratio = 0;
+    for (int s = 0; s < NSHAPES; s++) {
+        job j = {big_layout, big, &shapes[s]};
+        if (bench_in_child(make_shape, &j) != 0) {
+            fprintf(stderr, "bench: cannot write the listing in %s\n", dir);
+            return 1;
+        }
+        char *dec[] = {decode, "-q", "-l", big_layout, big, NULL};
+        char *xxd[] = {"xxd", "-r", big, "/dev/null", NULL};
+        double td[99], tx[99], ratio[99], rss = 0, xrss = 0;
+        for (int r = 0; r < reps; r++) { /* paired, in alternating order */
+            bench_run a, b;
+            if (r % 2) {
+                b = bench_exec(xxd, NULL, NULL);
+                a = bench_exec(dec, NULL, NULL);
+            } else {
+                a = bench_exec(dec, NULL, NULL);
+                b = bench_exec(xxd, NULL, NULL);
+            }
+            bad |= a.status != 0;
+            have_xxd &= b.status == 0;
+            td[r] = a.wall_s;
+            tx[r] = b.wall_s;
+            ratio[r] = b.wall_s / a.wall_s;
+            rss = a.rss_mb > rss ? a.rss_mb : rss;
+            xrss = b.rss_mb > xrss ? b.rss_mb : xrss;
+        }
+        double mb = file_mb(big), lo = ratio[0], hi = ratio[0];
+        for (int r = 1; r < reps; r++) {
+            lo = ratio[r] < lo ? ratio[r] : lo;
+            hi = ratio[r] > hi ? ratio[r] : hi;
+        }
+        char label[96];
+        snprintf(label, sizeof label, "%s, %ld MiB", shapes[s].name, mib);
+        bench_row("decode", label, mb, "MB", bench_median(td, reps), rss);
+        if (have_xxd) {
+            bench_row("xxd -r", "the same listing", mb, "MB", bench_median(tx, reps), xrss);
+            double med = bench_median(ratio, reps);
+            printf("#   decode / xxd -r: %.2f (median of %d pairs, %.2f-%.2f; target: 2 or more)\n",
+                   med, reps, lo, hi);
+            if (worst < 0 || med < worst_ratio)
+                worst = s, worst_ratio = med;
+        }
+    }
+    if (have_xxd && worst >= 0)
+        printf("#   worst shape: %s, %.2f times xxd -r (target: 2 or more)\n", shapes[worst].name,
+               worst_ratio);
+    else
+        printf("#   no xxd on PATH: no ratios\n");
+    remove(big);
     /* the drop listing is small: 50 runs, the mean */
+    job j = {f8_layout, f8, NULL};
+    if (bench_in_child(make_f8, &j) != 0)
+        return 1;
     char *dec_f8[] = {decode, "-q", "-l", f8_layout, f8, NULL};
     double t0 = bench_now(), rss = 0;
     int status = 0;
@@ -104,14 +194,10 @@ int main(int argc, char **argv)
     }
     bench_row("decode", "F8 drop listing (5 KiB memory, 2 dumps)", file_mb(f8), "MB",
               (bench_now() - t0) / 50, rss);
-    if (x.status == 0)
-        printf("#   decode throughput / xxd -r throughput: %.2f (target: 2 or more)\n",
-               x.wall_s / d.wall_s);
-    if (d.status || status)
+    if (bad || status)
         fprintf(stderr, "bench_decode: decode failed\n");
-    remove(big);
     remove(f8);
     remove(big_layout);
     remove(f8_layout);
-    return d.status == 0 && status == 0 ? 0 : 1;
+    return bad == 0 && status == 0 ? 0 : 1;
 }

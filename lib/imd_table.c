@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_num.h"
+
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
 {
     if (need <= *cap)
@@ -89,7 +91,7 @@ imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t
         }
         char *end;
         errno = 0;
-        out[r] = strtod(s, &end);
+        out[r] = imd_num_strtod(s, &end);
         if (end == s || *end || !isfinite(out[r]))
             return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
                                "column '%s': '%s' is not a finite number", t->in.cols[col], s);
