@@ -390,7 +390,7 @@ static int rhs(double t, const double y[], double dy[], void *params)
     inputs in;
     read_inputs(x, t, &in);
     double phi = y[0], theta = y[1];
-    double cth = cos(theta), sph = sin(phi), cph = cos(phi);
+    double cth = cos(theta), sth = sin(theta), sph = sin(phi), cph = cos(phi);
     if (fabs(cth) < 1e-9)
         return GSL_EBADFUNC; /* Eqn 2.21 is singular at theta = +-90 deg */
     /* Eqn 2.21 */
@@ -405,7 +405,7 @@ static int rhs(double t, const double y[], double dy[], void *params)
     const double (*D)[3] = c->accel_pos;
     /* Eqn C2.7, with g0 = L_OI (0, 0, -g) (C2.6) */
     dy[3] = in.a[0] + D[0][0] * (q * q + r * r) - D[0][1] * (p * q - in.rd) -
-            D[0][2] * (r * p + in.qd) - c->g * sin(theta) - (q * w - r * v);
+            D[0][2] * (r * p + in.qd) - c->g * sth - (q * w - r * v);
     dy[4] = in.a[1] + D[1][1] * (r * r + p * p) - D[1][2] * (q * r - in.pd) -
             D[1][0] * (p * q + in.rd) + c->g * sph * cth + (p * w - r * u);
     dy[5] = in.a[2] + D[2][2] * (p * p + q * q) - D[2][0] * (r * p - in.qd) -
@@ -414,8 +414,12 @@ static int rhs(double t, const double y[], double dy[], void *params)
         dy[5] = 0; /* w_O is w_N here (C2.4): the state takes w_N at each output step; its
                     * slope is not integrated, being infinite where dp rises from 0 */
     /* C2.9 then C2.10: V_P = V_O + w x r_PO, to inertial axes, integrated */
-    double L[3][3];
-    imd_kin_lio(phi, theta, y[2], L);
+    /* L_IO (Eqn 2.23) as imd_kin_lio computes it, from the sines and cosines
+     * already at hand: a third of the run was these functions */
+    double sps = sin(y[2]), cps = cos(y[2]);
+    const double L[3][3] = {{cth * cps, sph * sth * cps - cph * sps, cph * sth * cps + sph * sps},
+                            {cth * sps, sph * sth * sps + cph * cps, cph * sth * sps - sph * cps},
+                            {-sth, sph * cth, cph * cth}};
     double VP[3] = {u + q * c->z_ref, v - p * c->z_ref, w};
     for (int i = 0; i < 3; i++)
         dy[6 + i] = L[i][0] * VP[0] + L[i][1] * VP[1] + L[i][2] * VP[2];
