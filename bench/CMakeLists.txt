@@ -6,15 +6,23 @@ foreach(b decode calib fftspec kin pipeline sim)
   target_link_libraries(bench_${b} PRIVATE imudrop)
 endforeach()
 
+# The long check of imd_num (hundreds of millions of values against libc):
+#   cmake --build build --target check-num
+add_executable(check_num check_num.c)
+target_link_libraries(check_num PRIVATE imudrop)
+add_custom_target(check-num COMMAND check_num USES_TERMINAL
+  COMMENT "imd_num against snprintf and strtod on 300 million values (minutes)")
+
 set(quiet ${CMAKE_COMMAND} -E env BENCH_NO_HEADER=1)
 add_custom_target(bench
   COMMAND bench_decode $<TARGET_FILE:decode> ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_calib> $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
-  COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR}/scipy_periodogram.py ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_kin> $<TARGET_FILE:kin> ${PROJECT_SOURCE_DIR}/drops/demo/demo.ini ${CMAKE_BINARY_DIR} $<TARGET_FILE:kinfit>
-  COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/numpy_chain.py
   COMMAND ${quiet} $<TARGET_FILE:bench_sim> $<TARGET_FILE:sim> ${PROJECT_SOURCE_DIR}/drops/models/baseline.ini
-  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim decode calib fftspec kin kinfit sim
+  COMMAND check_num 3000000
+  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim check_num decode calib fftspec kin kinfit sim
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")
 

@@ -139,7 +139,7 @@ int main(int argc, char **argv)
         }
         char *dec[] = {decode, "-q", "-l", big_layout, big, NULL};
         char *xxd[] = {"xxd", "-r", big, "/dev/null", NULL};
-        double td[99], tx[99], ratio[99], rss = 0, xrss = 0;
+        double td[99] = {0}, tx[99] = {0}, ratio[99] = {0}, rss = 0, xrss = 0;
         for (int r = 0; r < reps; r++) { /* paired, in alternating order */
             bench_run a, b;
             if (r % 2) {

@@ -1,12 +1,15 @@
 /* Benchmark of the whole reduction (docs/performance.md): decode | calib |
  * fftspec (the Pitot low-pass) | kin, stage by stage through files, on the
- * bundled drop listing, and but for kin on a long record (a 16 MiB memory,
- * 1.4 million frames).
- * Usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR] */
+ * bundled drop listing, beside bench/numpy_chain.py doing the same reduction
+ * with NumPy and SciPy (in pairs, in alternating order, BENCH_REPS times,
+ * default 5: the median ratio and its spread); and but for kin on a long
+ * record (a 16 MiB memory, 1.4 million frames).
+ * Usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR [NUMPY_CHAIN]] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "bench.h"
 #include "imd_frames.h"
@@ -32,9 +35,11 @@ static int make_long(void *arg)
     return bench_make_listing(job->layout, job->listing, 1, 8, 2064, 300, 0.02, NULL);
 }
 
+/* The stages' wall times of one run, in *total (and each stage's row when
+ * `what`); 0 when every stage ran as it should. */
 static int pipeline(const char *tools, const char *listing, const char *layout,
                     const char *calib_dir, const char *dir, const char *what, double frames,
-                    const char *drop)
+                    const char *drop, double *total)
 {
     char decode[1024], calib[1024], fftspec[1024], codes[1024], si[1024], filtered[1024];
     snprintf(decode, sizeof decode, "%s/decode", tools);
@@ -55,6 +60,15 @@ static int pipeline(const char *tools, const char *listing, const char *layout,
     bench_run rk = {0};
     if (drop)
         rk = bench_exec(k, NULL, NULL);
+    if (total)
+        *total = rd.wall_s + rc.wall_s + rf.wall_s + rk.wall_s;
+    remove(codes);
+    remove(si);
+    remove(filtered);
+    /* decode exits 1 where readings are missing; the demo has none */
+    int bad = rd.status != 0 || rc.status > 1 || rf.status != 0 || rk.status > 1;
+    if (!what)
+        return bad;
     char label[96];
     snprintf(label, sizeof label, "%s: decode", what);
     bench_row("pipeline", label, frames, "frames", rd.wall_s, rd.rss_mb);
@@ -68,17 +82,14 @@ static int pipeline(const char *tools, const char *listing, const char *layout,
     }
     snprintf(label, sizeof label, "%s: all stages", what);
     bench_row("pipeline", label, frames, "frames", rd.wall_s + rc.wall_s + rf.wall_s + rk.wall_s, 0);
-    remove(codes);
-    remove(si);
-    remove(filtered);
-    /* decode exits 1 where readings are missing; the demo has none */
-    return rd.status != 0 || rc.status > 1 || rf.status != 0 || rk.status > 1;
+    return bad;
 }
 
 int main(int argc, char **argv)
 {
     if (argc < 4) {
-        fprintf(stderr, "usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR]\n");
+        fprintf(stderr, "usage: bench_pipeline TOOLS_DIR DEMO_LISTING CALIB_DIR [WORKDIR "
+                        "[NUMPY_CHAIN]]\n");
         return 2;
     }
     const char *dir = argc > 4 ? argv[4] : "/tmp";
@@ -92,7 +103,44 @@ int main(int argc, char **argv)
     if (dot)
         snprintf(dot, sizeof drop - (size_t)(dot - drop), ".ini"); /* the demo's configuration */
     int bad = pipeline(argv[1], argv[2], f8, argv[3], dir, "one drop (demo, 408 frames)", 408,
-                       drop);
+                       drop, NULL);
+    if (argc > 5) { /* the NumPy/SciPy reduction of the same drop, paired */
+        char *python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+        char set[1024], out[1024];
+        snprintf(set, sizeof set, "%s/post-trial.ini", argv[3]);
+        snprintf(out, sizeof out, "%s/bench-numpy-chain.csv", dir);
+        char *theirs[] = {python, argv[5], argv[2], f8, set, drop, "0.1", NULL};
+        int reps = bench_reps(5), have = 1;
+        double ours[99] = {0}, peer[99] = {0}, ratio[99] = {0}, rss = 0;
+        for (int r = 0; r < reps; r++) {
+            bench_run b = {0, 0, 0};
+            if (r % 2)
+                b = bench_exec(theirs, NULL, out);
+            bad |= pipeline(argv[1], argv[2], f8, argv[3], dir, NULL, 408, drop, &ours[r]);
+            if (!(r % 2))
+                b = bench_exec(theirs, NULL, out);
+            have &= b.status == 0;
+            peer[r] = b.wall_s, ratio[r] = b.wall_s / ours[r];
+            rss = b.rss_mb > rss ? b.rss_mb : rss;
+        }
+        remove(out);
+        if (have) {
+            double lo = ratio[0], hi = ratio[0];
+            for (int r = 1; r < reps; r++) {
+                lo = ratio[r] < lo ? ratio[r] : lo;
+                hi = ratio[r] > hi ? ratio[r] : hi;
+            }
+            bench_row("pipeline", "one drop: all stages (median of the pairs)", 408, "frames",
+                      bench_median(ours, reps), 0);
+            bench_row("numpy", "the same drop: bench/numpy_chain.py", 408, "frames",
+                      bench_median(peer, reps), rss);
+            printf("#   the chain is %.1f times as fast (median of %d pairs, %.1f-%.1f; target: "
+                   "40 or more)\n",
+                   bench_median(ratio, reps), reps, lo, hi);
+        } else {
+            printf("#   no NumPy/SciPy reference (Debian: python3-numpy python3-scipy)\n");
+        }
+    }
     snprintf(big_layout, sizeof big_layout, "%s/bench-long.ini", dir);
     snprintf(big, sizeof big, "%s/bench-long.lst", dir);
     uint64_t frames = 0;
@@ -111,7 +159,7 @@ int main(int argc, char **argv)
         frames = imd_frame_geometry_of(&L).frames;
     /* kin at ~16 k samples/s would take 90 s here: bench_kin times it on an hour */
     bad |= pipeline(argv[1], big, big_layout, argv[3], dir, "long record (16 MiB memory)",
-                    (double)frames, NULL);
+                    (double)frames, NULL, NULL);
     remove(big);
     remove(big_layout);
     return bad;
