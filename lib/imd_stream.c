@@ -649,15 +649,14 @@ void imd_out_codes(imd_out *out, const int *codes, size_t n)
         return;
     }
     char *b = out->buf + out->len;
-    int fields = out->fields_in_row;
-    for (size_t i = 0; i < n; i++) {
-        if (fields++)
-            *b++ = ',';
-        if (codes[i] < 0)
-            continue;
+    size_t sep = out->fields_in_row != 0; /* a comma before the first cell too? */
+    for (size_t i = 0; i < n; i++, sep = 1) {
+        *b = ',';
+        b += sep;
         unsigned v = (unsigned)codes[i];
-        if (v > 9999) {
-            b += format_uint(b, v);
+        if (v > 9999) { /* missing (negative), or too long for the word below */
+            if (codes[i] >= 0)
+                b += format_uint(b, v);
             continue;
         }
 #if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
@@ -683,6 +682,6 @@ void imd_out_codes(imd_out *out, const int *codes, size_t n)
         memcpy(b, &word, 4);
         b += digits;
     }
-    out->fields_in_row = fields;
+    out->fields_in_row += (int)n;
     out->len = (size_t)(b - out->buf);
 }

@@ -378,7 +378,8 @@ static size_t fast_line(imd_tape *t, const unsigned char *p, const unsigned char
                         imd_status *s, imd_err *err)
 {
     size_t window = (size_t)(end - p) < sizeof t->buf + 2 ? (size_t)(end - p) : sizeof t->buf + 2;
-    const unsigned char *e = memchr(p, '\n', window), *next;
+    /* after a lone CR the next line most likely ends with one too: no LF to look for */
+    const unsigned char *e = t->after_cr ? NULL : memchr(p, '\n', window), *next;
     if (e && all_plain(p, e - (e > p && e[-1] == '\r'))) {
         /* the commonest lines: LF or CR LF after printable ASCII (memchr is
          * faster than the search below; a CR or a parity bit before the LF
