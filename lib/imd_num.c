@@ -38,12 +38,6 @@ static const char two_digits[] = "0001020304050607080910111213141516171819202122
                                  "6263646566676869707172737475767778798081828384858687888990919293"
                                  "949596979899";
 
-/* floor(log10(2^n)), for |n| <= 1100 (tests/test_num.c checks the range) */
-static int log10_pow2(int n)
-{
-    return (n * 78913) >> 18;
-}
-
 /* ---- writing ---------------------------------------------------------------------------- */
 
 int imd_num_format_printf(char *buf, double value)
@@ -217,7 +211,7 @@ int imd_num_format_fast(char *buf, double value)
     uint64_t M = m << lz;
     int E = e - lz;
     /* y = value 10^k in [10^16, 10^18): 17 or 18 digits before the point */
-    int k = 16 - log10_pow2(E + 63);
+    int k = 16 - imd_num_log10_pow2(E + 63);
     const uint64_t *T = imd_num_pow10[k - IMD_NUM_POW10_MIN];
     /* M T, 192 bits, = hi 2^64 + lo; y = M T 2^-(128 + t): its integer part is
      * hi >> (64 + t), the next 64 bits (frac, in units of 2^-64) hi >> t */

@@ -28,10 +28,23 @@
  * and room for its fixed-size moves */
 #define IMD_NUM_BUF 48
 
-/* floor(log2(10^q)) for |q| <= 1000 (checked by the table's generator) */
+/* floor(n a / 2^s) for a, s > 0, without shifting a negative number */
+static inline int imd_num_floor_scaled(int n, int a, int s)
+{
+    return n >= 0 ? (n * a) >> s : -((-n * a + (1 << s) - 1) >> s);
+}
+
+/* floor(log2(10^q)) for |q| <= 642 (217706 / 2^16 ~ log2(10); checked by the
+ * table's generator and tests/test_num.c) */
 static inline int imd_num_log2_pow10(int q)
 {
-    return (q * 217706) >> 16; /* 217706 / 2^16 ~ log2(10); >> floors (gcc, clang) */
+    return imd_num_floor_scaled(q, 217706, 16);
+}
+
+/* floor(log10(2^n)) for |n| <= 1650 (78913 / 2^18 ~ log10(2); tests/test_num.c) */
+static inline int imd_num_log10_pow2(int n)
+{
+    return imd_num_floor_scaled(n, 78913, 18);
 }
 
 /* "%.15g" of value when that reads back as value, else "%.17g", into buf

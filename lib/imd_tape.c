@@ -126,7 +126,8 @@ imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram,
         if (out->nbytes == 16)
             return damaged(out, "more than 16 bytes", 0, 0);
         out->bytes[out->nbytes++] =
-            (uint8_t)(hex_value(s[field]) << 4 | hex_value(s[field + 1]));
+            (uint8_t)((hex_bits[(unsigned char)s[field]] & 15) << 4 |
+                      (hex_bits[(unsigned char)s[field + 1]] & 15)); /* both digits: checked */
         while (p < n && is_space(s[p]))
             p++;
     }

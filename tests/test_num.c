@@ -91,15 +91,16 @@ static void test_known(void)
     CHECK(!imd_num_parse_fast("1e-400", &v)); /* underflow: strtod's (and its errno) */
 }
 
-/* floor(log10(2^n)) of the formatter's exponent estimate, over every exponent */
-static void test_log10_estimate(void)
+/* the exponent estimates, over every exponent they serve */
+static void test_log_estimates(void)
 {
-    char buf[IMD_NUM_BUF];
-    for (int n = -1100; n <= 1100; n++) {
+    for (int n = -1650; n <= 1650; n++) {
         long double l = (long double)n * 0.301029995663981195213738894724493027L;
-        int want = (int)floorl(l);
-        (void)buf;
-        CHECK_INT((n * 78913) >> 18, want);
+        CHECK_INT(imd_num_log10_pow2(n), (int)floorl(l));
+    }
+    for (int q = -642; q <= 642; q++) {
+        long double l = (long double)q * 3.32192809488736234787031942948939018L;
+        CHECK_INT(imd_num_log2_pow10(q), (int)floorl(l));
     }
 }
 
@@ -193,7 +194,7 @@ static void test_reading(void)
 int main(void)
 {
     test_known();
-    test_log10_estimate();
+    test_log_estimates();
     test_families();
     test_reading();
     return TEST_REPORT();
