@@ -60,6 +60,12 @@ static inline bench_run bench_exec(char *const argv[], const char *in, const cha
     return r;
 }
 
+/* What a stream writer run by bench_in_child is given: the path, the rows. */
+typedef struct bench_job {
+    const char *path;
+    long n;
+} bench_job;
+
 /* Run fn(arg) in a child process and return its result: inputs are made
  * there, so that this process stays small.  (A spawned command's peak RSS
  * counts the pages of its parent until it execs, even with vfork.) */
@@ -150,6 +156,44 @@ static inline int bench_reps(int dflt)
     const char *e = getenv("BENCH_REPS");
     int n = e ? atoi(e) : dflt;
     return n >= 1 && n <= 99 ? n : dflt;
+}
+
+/* The median wall times and RSS of `a` and `b` run in pairs, in alternating
+ * order, `reps` times (at most 99), and the median of the pairs' ratios
+ * b / a with their spread; bad: a failed; have_b: b ran every time. */
+typedef struct bench_pairs {
+    double a_s, b_s, ratio, lo, hi, a_rss, b_rss;
+    int bad, have_b;
+} bench_pairs;
+
+static inline bench_pairs bench_paired(char *const a[], char *const b[], int reps)
+{
+    double ta[99] = {0}, tb[99] = {0}, ratio[99] = {0};
+    bench_pairs p = {0, 0, 0, 0, 0, 0, 0, 0, 1};
+    for (int r = 0; r < reps; r++) {
+        bench_run x, y;
+        if (r % 2) {
+            y = bench_exec(b, NULL, NULL);
+            x = bench_exec(a, NULL, NULL);
+        } else {
+            x = bench_exec(a, NULL, NULL);
+            y = bench_exec(b, NULL, NULL);
+        }
+        p.bad |= x.status != 0;
+        p.have_b &= y.status == 0;
+        ta[r] = x.wall_s, tb[r] = y.wall_s, ratio[r] = y.wall_s / x.wall_s;
+        p.a_rss = x.rss_mb > p.a_rss ? x.rss_mb : p.a_rss;
+        p.b_rss = y.rss_mb > p.b_rss ? y.rss_mb : p.b_rss;
+    }
+    p.lo = p.hi = ratio[0];
+    for (int r = 1; r < reps; r++) {
+        p.lo = ratio[r] < p.lo ? ratio[r] : p.lo;
+        p.hi = ratio[r] > p.hi ? ratio[r] : p.hi;
+    }
+    p.a_s = bench_median(ta, reps);
+    p.b_s = bench_median(tb, reps);
+    p.ratio = bench_median(ratio, reps);
+    return p;
 }
 
 static inline void bench_header(void)

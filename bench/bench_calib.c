@@ -23,20 +23,15 @@ static int swing(long k, int c)
     return 2064 + (int)lround(600 * sin(2 * M_PI * 0.23 * (double)k / 10.0 + c));
 }
 
-typedef struct stream_job {
-    const char *path;
-    long rows;
-} stream_job;
-
 static int write_stream(void *arg)
 {
-    const stream_job *job = arg;
+    const bench_job *job = arg;
     FILE *fp = fopen(job->path, "w");
     if (!fp)
         return 1;
     fprintf(fp, "#@ rate_hz 10\n#@ channels p q r ax ay az dp spare\n#@ mux 8 9 10 11 12 13 14 15\n"
                 "t_s,p_code,q_code,r_code,ax_code,ay_code,az_code,dp_code,spare_code,flags\n");
-    for (long k = 0; k < job->rows; k++)
+    for (long k = 0; k < job->n; k++)
         fprintf(fp, "%g,%d,%d,%d,%d,%d,%d,%ld,2065,\n", (double)k / 10.0, swing(k, 0), swing(k, 1),
                 swing(k, 2), swing(k, 3), swing(k, 4), swing(k, 5), 2100 + k % 500);
     return fclose(fp) != 0;
@@ -57,7 +52,7 @@ int main(int argc, char **argv)
     for (int z = 0; z < 2; z++) {
         char stream[1024], label[96];
         snprintf(stream, sizeof stream, "%s/bench-calib.csv", dir);
-        stream_job job = {stream, rows[z]};
+        bench_job job = {stream, rows[z]};
         if (bench_in_child(write_stream, &job) != 0)
             return 1;
         for (int rule = 0; rule < 2; rule++) {

@@ -139,39 +139,19 @@ int main(int argc, char **argv)
         }
         char *dec[] = {decode, "-q", "-l", big_layout, big, NULL};
         char *xxd[] = {"xxd", "-r", big, "/dev/null", NULL};
-        double td[99] = {0}, tx[99] = {0}, ratio[99] = {0}, rss = 0, xrss = 0;
-        for (int r = 0; r < reps; r++) { /* paired, in alternating order */
-            bench_run a, b;
-            if (r % 2) {
-                b = bench_exec(xxd, NULL, NULL);
-                a = bench_exec(dec, NULL, NULL);
-            } else {
-                a = bench_exec(dec, NULL, NULL);
-                b = bench_exec(xxd, NULL, NULL);
-            }
-            bad |= a.status != 0;
-            have_xxd &= b.status == 0;
-            td[r] = a.wall_s;
-            tx[r] = b.wall_s;
-            ratio[r] = b.wall_s / a.wall_s;
-            rss = a.rss_mb > rss ? a.rss_mb : rss;
-            xrss = b.rss_mb > xrss ? b.rss_mb : xrss;
-        }
-        double mb = file_mb(big), lo = ratio[0], hi = ratio[0];
-        for (int r = 1; r < reps; r++) {
-            lo = ratio[r] < lo ? ratio[r] : lo;
-            hi = ratio[r] > hi ? ratio[r] : hi;
-        }
+        bench_pairs pr = bench_paired(dec, xxd, reps);
+        bad |= pr.bad;
+        have_xxd &= pr.have_b;
+        double mb = file_mb(big);
         char label[96];
         snprintf(label, sizeof label, "%s, %ld MiB", shapes[s].name, mib);
-        bench_row("decode", label, mb, "MB", bench_median(td, reps), rss);
+        bench_row("decode", label, mb, "MB", pr.a_s, pr.a_rss);
         if (have_xxd) {
-            bench_row("xxd -r", "the same listing", mb, "MB", bench_median(tx, reps), xrss);
-            double med = bench_median(ratio, reps);
+            bench_row("xxd -r", "the same listing", mb, "MB", pr.b_s, pr.b_rss);
             printf("#   decode / xxd -r: %.2f (median of %d pairs, %.2f-%.2f; target: 2 or more)\n",
-                   med, reps, lo, hi);
-            if (worst < 0 || med < worst_ratio)
-                worst = s, worst_ratio = med;
+                   pr.ratio, reps, pr.lo, pr.hi);
+            if (worst < 0 || pr.ratio < worst_ratio)
+                worst = s, worst_ratio = pr.ratio;
         }
     }
     if (have_xxd && worst >= 0)

@@ -14,14 +14,9 @@
 
 #include "bench.h"
 
-typedef struct job {
-    const char *path;
-    long n;
-} job;
-
 static int write_stream(void *arg)
 {
-    const job *j = arg;
+    const bench_job *j = arg;
     FILE *fp = fopen(j->path, "w");
     if (!fp)
         return 1;
@@ -40,38 +35,17 @@ static int write_stream(void *arg)
 /* ours against theirs, paired; 0, or 1 when ours failed */
 static int pair(char *const ours[], char *const theirs[], const char *label, double n, int reps)
 {
-    double to[99] = {0}, tt[99] = {0}, ratio[99] = {0}, rss = 0, trss = 0;
-    int bad = 0, have = 1;
-    for (int r = 0; r < reps; r++) {
-        bench_run a, b;
-        if (r % 2) {
-            b = bench_exec(theirs, NULL, NULL);
-            a = bench_exec(ours, NULL, NULL);
-        } else {
-            a = bench_exec(ours, NULL, NULL);
-            b = bench_exec(theirs, NULL, NULL);
-        }
-        bad |= a.status != 0;
-        have &= b.status == 0;
-        to[r] = a.wall_s, tt[r] = b.wall_s, ratio[r] = b.wall_s / a.wall_s;
-        rss = a.rss_mb > rss ? a.rss_mb : rss;
-        trss = b.rss_mb > trss ? b.rss_mb : trss;
-    }
-    double lo = ratio[0], hi = ratio[0];
-    for (int r = 1; r < reps; r++) {
-        lo = ratio[r] < lo ? ratio[r] : lo;
-        hi = ratio[r] > hi ? ratio[r] : hi;
-    }
-    bench_row("fftspec", label, n, "samples", bench_median(to, reps), rss);
-    if (have) {
-        bench_row("scipy", "the same job", n, "samples", bench_median(tt, reps), trss);
+    bench_pairs p = bench_paired(ours, theirs, reps);
+    bench_row("fftspec", label, n, "samples", p.a_s, p.a_rss);
+    if (p.have_b) {
+        bench_row("scipy", "the same job", n, "samples", p.b_s, p.b_rss);
         printf("#   fftspec is %.2f times as fast (median of %d pairs, %.2f-%.2f; target: 3 or "
                "more)\n",
-               bench_median(ratio, reps), reps, lo, hi);
+               p.ratio, reps, p.lo, p.hi);
     } else {
         printf("#   no NumPy/SciPy reference (Debian: python3-numpy python3-scipy)\n");
     }
-    return bad;
+    return p.bad;
 }
 
 int main(int argc, char **argv)
@@ -93,7 +67,7 @@ int main(int argc, char **argv)
     for (int z = 0; z < 2; z++) {
         char path[1024], label[96];
         snprintf(path, sizeof path, "%s/bench-fftspec-%ld.csv", dir, sizes[z]);
-        job j = {path, sizes[z]};
+        bench_job j = {path, sizes[z]};
         if (bench_in_child(write_stream, &j) != 0)
             return 1;
         char *ours[] = {argv[1], "-q", "--quantities", "psd", "-c", "x_V", path, NULL};

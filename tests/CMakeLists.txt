@@ -9,6 +9,10 @@ foreach(t frames tape stream layout listing opt curve calib spectrum kin fit cha
   add_test(NAME unit_${t} COMMAND test_${t})
 endforeach()
 
+# imd_num against libc on a million values drawn at random (bench/check_num.c;
+# its long run is the target check-num)
+add_test(NAME unit_num_sample COMMAND check_num 1000000)
+
 # Golden CLI cases (tests/cli/run.sh): exit statuses, malformed input, outputs.
 function(imd_cli name status)
   add_test(NAME cli_${name} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh ${name} ${status} ${ARGN})

@@ -1,29 +1,12 @@
 /* imd_num: the formatter byte for byte against snprintf ("%.15g" when it
  * reads back, else "%.17g") and the reader against strtod, on known hard
- * values and a sample of each family that bench/check_num.c runs by the
- * hundred million. */
+ * values and deterministic sweeps of each family that bench/check_num.c
+ * draws at random by the hundred million. */
 #include <float.h>
 #include <stdint.h>
 
 #include "imd_num.h"
 #include "imd_test.h"
-
-static uint64_t rng = 0x9E3779B97F4A7C15ULL;
-
-static uint64_t next(void) /* splitmix64 */
-{
-    uint64_t z = (rng += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-}
-
-static double from_bits(uint64_t b)
-{
-    double d;
-    memcpy(&d, &b, sizeof d);
-    return d;
-}
 
 static long mismatches, fast_misses, checked;
 
@@ -104,34 +87,44 @@ static void test_log_estimates(void)
     }
 }
 
+/* A quasi-random value in [0, 1): the fractional parts of i times the golden ratio */
+static double golden(long i)
+{
+    double x = (double)i * 0.6180339887498949;
+    return x - floor(x);
+}
+
+/* Deterministic sweeps of the hard families (bench/check_num.c, run by CTest
+ * on a million values as unit_num_sample, draws them at random) */
 static void test_families(void)
 {
     mismatches = fast_misses = checked = 0;
-    long per = 200000;
-    for (long i = 0; i < per; i++) { /* any bit pattern: every exponent, subnormals, nan */
-        check_format(from_bits(next()));
-        check_format(from_bits(next() & 0x800FFFFFFFFFFFFFULL)); /* subnormals */
-    }
-    for (long i = 0; i < per; i++) { /* values of the streams' size */
-        double v = ((double)(next() >> 11) / 9007199254740992.0 - 0.5) * 200;
-        check_format(v);
-        check_format(v / 1000);
-        check_format((double)(int64_t)(next() >> 40) / 10); /* tenths: times */
-    }
     for (int q = -330; q <= 310; q++) { /* powers of ten and their neighbours */
         char s[32];
         snprintf(s, sizeof s, "1e%d", q);
-        double p = strtod(s, NULL);
-        for (int d = -3; d <= 3; d++) {
-            uint64_t b;
-            memcpy(&b, &p, sizeof b);
-            check_format(from_bits(b + (uint64_t)d));
+        double p = strtod(s, NULL), up = p, down = p;
+        check_format(p);
+        for (int d = 0; d < 3; d++) {
+            check_format(up = nextafter(up, INFINITY));
+            check_format(down = nextafter(down, 0));
         }
     }
-    for (long i = 0; i < per; i++) { /* halfway and exact cases: n / 2^j */
-        int j = (int)(next() % 64);
-        check_format(ldexp((double)(next() >> (11 + next() % 40) | 1), -j));
+    for (long n = 1; n < 4096; n += 2) /* halfway and exact cases: n / 2^j, n 2^52 / 2^j */
+        for (int j = 0; j < 64; j++) {
+            check_format(ldexp((double)n, -j));
+            check_format(ldexp((double)n * 4503599627370497.0, -j - 12));
+        }
+    for (long i = 0; i < 200000; i++) {
+        double v = (golden(i) - 0.5) * 200; /* values of the streams' size */
+        check_format(v);
+        check_format(v / 1000);
+        check_format((double)(i * 7) / 10); /* tenths: times */
+        check_format(ldexp(golden(i) * 4503599627370496.0, -1074)); /* subnormals */
+        check_format(ldexp(golden(i) + 1, (int)(i % 2046) - 1022)); /* every exponent */
+        check_format(floor(golden(i) * 1e19) * 1000); /* integers beyond 2^53 */
     }
+    check_format(NAN);
+    check_format(-INFINITY);
     CHECK_INT(mismatches, 0);
     printf("format: %ld values, %ld to the fallback\n", checked, fast_misses);
     /* the fallback is for ties and edges, not for ordinary values */
@@ -143,40 +136,26 @@ static void test_reading(void)
     mismatches = checked = 0;
     char s[64];
     static const char *const fmts[] = {"%.17g", "%.15g", "%.16g", "%.3g", "%.19e", "%.8f"};
-    for (long i = 0; i < 200000; i++) {
-        double v = from_bits(next());
-        for (size_t f = 0; f < sizeof fmts / sizeof fmts[0]; f++) {
-            snprintf(s, sizeof s, fmts[f], v);
+    for (long i = 0; i < 100000; i++) {
+        double vs[3] = {(golden(i) - 0.5) * 200, ldexp(golden(i) + 1, (int)(i % 2046) - 1022),
+                        ldexp(golden(i) * 4503599627370496.0, -1074)};
+        for (int k = 0; k < 3; k++) {
+            for (size_t f = 0; f < sizeof fmts / sizeof fmts[0]; f++) {
+                snprintf(s, sizeof s, fmts[f], vs[k]);
+                check_read(s);
+            }
+            imd_num_format(s, vs[k]);
             check_read(s);
         }
-        imd_num_format(s, v);
+        snprintf(s, sizeof s, "%.*e", (int)(i % 21), vs[0] * 1e6); /* 1 to 21 digits */
         check_read(s);
-        double w = ((double)(next() >> 11) / 9007199254740992.0 - 0.5) * 200;
-        snprintf(s, sizeof s, "%.17g", w);
-        check_read(s);
-        imd_num_format(s, w);
-        check_read(s);
-    }
-    for (long i = 0; i < 200000; i++) { /* random digit strings, up to 21 digits */
-        int nd = 1 + (int)(next() % 21), dot = (int)(next() % (unsigned)(nd + 1)), n = 0;
-        if (next() & 1)
-            s[n++] = '-';
-        for (int d = 0; d < nd; d++) {
-            if (d == dot)
-                s[n++] = '.';
-            s[n++] = (char)('0' + next() % 10);
-        }
-        if (next() & 1)
-            n += snprintf(s + n, sizeof s - (size_t)n, "e%d", (int)(next() % 700) - 350);
-        s[n] = '\0';
+        s[strcspn(s, "e")] = '\0'; /* the same digits, no exponent */
         check_read(s);
     }
     for (long i = 0; i < 100000; i++) { /* exact midpoints between neighbours, as integers */
-        uint64_t m = (next() >> 11) | 1ULL << 52;
-        int sh = (int)(next() % 11);
-        uint64_t mid = (2 * m + 1) << sh >> 1; /* (2m+1) 2^(sh-1), integer for sh >= 1 */
-        if (sh == 0 || mid >> 63)
-            continue;
+        uint64_t m = (1ULL << 52) + (uint64_t)(golden(i) * 4503599627370496.0);
+        int sh = 1 + (int)(i % 10);
+        uint64_t mid = (2 * m + 1) << (sh - 1); /* (2m + 1) 2^(sh-1): half way, an integer */
         snprintf(s, sizeof s, "%llu", (unsigned long long)mid);
         check_read(s);
     }
