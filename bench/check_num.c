@@ -12,7 +12,7 @@
  * Prints the counts, the mismatches (the first few in full), how many went
  * to the fallback, and the time per value of each side.  Exit status 1 on
  * any mismatch.  A check, not a test: it runs for minutes (target check-num).
- * Usage: check_num [N] */
+ * Usage: check_num [N [SEED]]   (runs with different seeds draw different values) */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -71,6 +71,8 @@ static double value(long i)
 int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : 300000000L;
+    if (argc > 2)
+        state += 0x9E3779B97F4A7C15ULL * (uint64_t)atol(argv[2]);
     long bad_format = 0, bad_read = 0, fallback = 0, reads = 0;
     double t_ours = 0, t_libc = 0;
     char a[IMD_NUM_BUF], b[IMD_NUM_BUF];
