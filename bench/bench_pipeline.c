@@ -113,7 +113,7 @@ int main(int argc, char **argv)
         int reps = bench_reps(5), have = 1;
         double ours[99] = {0}, peer[99] = {0}, ratio[99] = {0}, rss = 0;
         for (int r = 0; r < reps; r++) {
-            bench_run b = {0, 0, 0};
+            bench_run b = {0};
             if (r % 2)
                 b = bench_exec(theirs, NULL, out);
             bad |= pipeline(argv[1], argv[2], f8, argv[3], dir, NULL, 408, drop, &ours[r]);
