@@ -164,12 +164,13 @@ static inline int bench_reps(int dflt)
 typedef struct bench_pairs {
     double a_s, b_s, ratio, lo, hi, a_rss, b_rss;
     int bad, have_b;
+    double cpu_ratio; /* the median of the pairs' CPU-time ratios, which load inflates less */
 } bench_pairs;
 
 static inline bench_pairs bench_paired(char *const a[], char *const b[], int reps)
 {
-    double ta[99] = {0}, tb[99] = {0}, ratio[99] = {0};
-    bench_pairs p = {0, 0, 0, 0, 0, 0, 0, 0, 1};
+    double ta[99] = {0}, tb[99] = {0}, ratio[99] = {0}, cpu[99] = {0};
+    bench_pairs p = {0, 0, 0, 0, 0, 0, 0, 0, 1, 0};
     for (int r = 0; r < reps; r++) {
         bench_run x, y;
         if (r % 2) {
@@ -182,6 +183,7 @@ static inline bench_pairs bench_paired(char *const a[], char *const b[], int rep
         p.bad |= x.status != 0;
         p.have_b &= y.status == 0;
         ta[r] = x.wall_s, tb[r] = y.wall_s, ratio[r] = y.wall_s / x.wall_s;
+        cpu[r] = x.cpu_s > 0 ? y.cpu_s / x.cpu_s : 0;
         p.a_rss = x.rss_mb > p.a_rss ? x.rss_mb : p.a_rss;
         p.b_rss = y.rss_mb > p.b_rss ? y.rss_mb : p.b_rss;
     }
@@ -193,6 +195,7 @@ static inline bench_pairs bench_paired(char *const a[], char *const b[], int rep
     p.a_s = bench_median(ta, reps);
     p.b_s = bench_median(tb, reps);
     p.ratio = bench_median(ratio, reps);
+    p.cpu_ratio = bench_median(cpu, reps);
     return p;
 }
 

@@ -148,8 +148,9 @@ int main(int argc, char **argv)
         bench_row("decode", label, mb, "MB", pr.a_s, pr.a_rss);
         if (have_xxd) {
             bench_row("xxd -r", "the same listing", mb, "MB", pr.b_s, pr.b_rss);
-            printf("#   decode / xxd -r: %.2f (median of %d pairs, %.2f-%.2f; target: 2 or more)\n",
-                   pr.ratio, reps, pr.lo, pr.hi);
+            printf("#   decode / xxd -r: %.2f (median of %d pairs, %.2f-%.2f; CPU time: %.2f; "
+                   "target: 2 or more)\n",
+                   pr.ratio, reps, pr.lo, pr.hi, pr.cpu_ratio);
             if (worst < 0 || pr.ratio < worst_ratio)
                 worst = s, worst_ratio = pr.ratio;
         }

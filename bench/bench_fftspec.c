@@ -39,9 +39,9 @@ static int pair(char *const ours[], char *const theirs[], const char *label, dou
     bench_row("fftspec", label, n, "samples", p.a_s, p.a_rss);
     if (p.have_b) {
         bench_row("scipy", "the same job", n, "samples", p.b_s, p.b_rss);
-        printf("#   fftspec is %.2f times as fast (median of %d pairs, %.2f-%.2f; target: 3 or "
-               "more)\n",
-               p.ratio, reps, p.lo, p.hi);
+        printf("#   fftspec is %.2f times as fast (median of %d pairs, %.2f-%.2f; CPU time: "
+               "%.2f; target: 3 or more)\n",
+               p.ratio, reps, p.lo, p.hi, p.cpu_ratio);
     } else {
         printf("#   no NumPy/SciPy reference (Debian: python3-numpy python3-scipy)\n");
     }
