@@ -63,8 +63,7 @@ int main(int argc, char **argv)
                      rules[rule]);
             bench_row("calib", label, (double)rows[z] * 8, "readings", r.wall_s, r.rss_mb);
             if (z == 1)
-                printf("#   end to end on 10^6 frames, %s: %.2f M readings/s (target: 5 or more)
-",
+                printf("#   end to end on 10^6 frames, %s: %.2f M readings/s (target: 5 or more)\n",
                        rules[rule], (double)rows[z] * 8 / r.wall_s / 1e6);
             bad |= r.status != 0;
         }
