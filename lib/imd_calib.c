@@ -224,16 +224,8 @@ imd_status imd_calib_read(imd_calib_set *set, const char *path, imd_err *err)
     char copy[512];
     snprintf(copy, sizeof copy, "%s", path);
     snprintf(ctx.dir, sizeof ctx.dir, "%s", dirname(copy));
-    int rc = imd_ini_parse(path, handle, &ctx, &ctx.line);
-    if (rc < 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot open calibration set: %s",
-                           strerror(errno));
-    imd_status s = IMD_OK;
-    if (ctx.failed)
-        s = err->status;
-    else if (rc != 0)
-        s = imd_err_set(err, IMD_EINPUT, path, rc > 0 ? rc : 0, "not a key = value line");
-    else if (!ctx.daq[0])
+    imd_status s = imd_ini_parse(path, "calibration set", handle, &ctx, &ctx.line, err);
+    if (!s && !ctx.daq[0])
         s = imd_err_set(err, IMD_EINPUT, path, 0, "missing key [acquisition] table");
     if (!s)
         s = read_daq(set, ctx.daq, err);

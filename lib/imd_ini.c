@@ -1,28 +1,171 @@
 #include "imd_ini.h"
 
+#include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
-typedef struct counted {
+/* inih copies a section name into a buffer of this size and cuts a longer one silently */
+#define INIH_MAX_SECTION 50
+
+typedef struct reader {
     FILE *fp;
     long *line;
-} counted;
+    const char *path, *what;
+    imd_err *err;
+    int stop;              /* set: the next read ends the parse (an error is in err) */
+    imd_status status;
+    long stop_line;        /* the line it stopped at */
+    ini_handler handler;
+    void *user;
+    char **seen;           /* "section\nname" of every key so far, for duplicates */
+    size_t nseen, capseen;
+    char buf[IMD_INI_LINE_MAX + 2];
+} reader;
 
-static char *read_line(char *str, int num, void *stream)
+/* Reading stops at the next call: the parse ends with r->status. */
+static char *stop(reader *r, imd_status status)
 {
-    counted *c = stream;
-    char *s = fgets(str, num, c->fp);
-    if (s)
-        (*c->line)++;
-    return s;
+    r->status = status;
+    r->stop = 1;
+    r->stop_line = *r->line;
+    return NULL;
 }
 
-int imd_ini_parse(const char *path, ini_handler handler, void *user, long *line)
+static char *refuse(reader *r, const char *why, int size)
 {
-    counted c = {fopen(path, "r"), line};
-    if (!c.fp)
-        return -1;
+    imd_err_set(r->err, IMD_EINPUT, r->path, *r->line, "%s longer than %d characters", why, size);
+    return stop(r, IMD_EINPUT);
+}
+
+/* One physical line per call, as inih counts them: bounded, without NUL
+ * bytes, comments and leading spaces taken off before inih sees it. */
+static char *read_line(char *str, int num, void *stream)
+{
+    reader *r = stream;
+    if (r->stop)
+        return NULL;
+    size_t n = 0;
+    int c = 0;
+    while (n < sizeof r->buf - 1 && (c = getc(r->fp)) != EOF) {
+        if (c == '\0') {
+            imd_err_set(r->err, IMD_EINPUT, r->path, ++*r->line,
+                        "a NUL byte: a configuration file is text");
+            return stop(r, IMD_EINPUT);
+        }
+        r->buf[n++] = (char)c;
+        if (c == '\n')
+            break;
+    }
+    if (c == EOF && ferror(r->fp)) { /* a directory opens, and fails here */
+        imd_err_set(r->err, IMD_EIO, r->path, 0, "cannot read %s: %s", r->what, strerror(errno));
+        return stop(r, IMD_EIO);
+    }
+    if (n == 0)
+        return NULL; /* the end */
+    (*r->line)++;
+    if (r->buf[n - 1] != '\n' && n == sizeof r->buf - 1)
+        return refuse(r, "a line", IMD_INI_LINE_MAX);
+    r->buf[n] = '\0';
+    char *s = r->buf + strspn(r->buf, " \t");
+    if (*s == ';' || *s == '#')
+        *s = '\0';
+    for (char *p = s; *p; p++) /* inih's inline comment: ';' after a space */
+        if (*p == ';' && p > s && (p[-1] == ' ' || p[-1] == '\t')) {
+            *p = '\0';
+            break;
+        }
+    size_t len = strcspn(s, "\r\n");
+    s[len] = '\0';
+    if (*s == '[' && strcspn(s, "]") > INIH_MAX_SECTION)
+        return refuse(r, "a section name", INIH_MAX_SECTION - 1);
+    if (len + 2 > (size_t)num) /* the line, its newline and the NUL in inih's buffer */
+        return refuse(r, "a key = value line", num - 2);
+    memcpy(str, s, len);
+    str[len] = '\n';
+    str[len + 1] = '\0';
+    return str;
+}
+
+/* Remember section/name; 0 when it was given before. */
+static int first_time(reader *r, const char *section, const char *name, imd_status *s)
+{
+    size_t ls = strlen(section), ln = strlen(name);
+    for (size_t i = 0; i < r->nseen; i++)
+        if (strncmp(r->seen[i], section, ls) == 0 && r->seen[i][ls] == '\n' &&
+            strcmp(r->seen[i] + ls + 1, name) == 0) {
+            *s = imd_err_set(r->err, IMD_EINPUT, r->path, *r->line, "[%s] %s: given twice",
+                             section, name);
+            return 0;
+        }
+    char *key = malloc(ls + ln + 2);
+    if (key && r->nseen == r->capseen) {
+        size_t cap = r->capseen ? 2 * r->capseen : 16;
+        char **grown = realloc(r->seen, cap * sizeof *grown);
+        if (grown) {
+            r->seen = grown;
+            r->capseen = cap;
+        }
+    }
+    if (!key || r->nseen == r->capseen) {
+        free(key);
+        *s = imd_err_set(r->err, IMD_ENOMEM, r->path, 0, "out of memory");
+        return 0;
+    }
+    memcpy(key, section, ls);
+    key[ls] = '\n';
+    memcpy(key + ls + 1, name, ln + 1);
+    r->seen[r->nseen++] = key;
+    return 1;
+}
+
+static int handle(void *user, const char *section, const char *name, const char *value)
+{
+    reader *r = user;
+    imd_status s = IMD_EINPUT;
+    if (r->stop)
+        return 0;
+    if (!first_time(r, section, name, &s))
+        return stop(r, s), 0;
+    if (r->handler(r->user, section, name, value))
+        return 1;
+    /* the handler filled err itself: an IMD_EINPUT, or IMD_ENOMEM */
+    stop(r, r->err && r->err->status ? r->err->status : IMD_EINPUT);
+    return 0;
+}
+
+imd_status imd_ini_parse(const char *path, const char *what, ini_handler handler, void *user,
+                         long *line, imd_err *err)
+{
     *line = 0;
-    int rc = ini_parse_stream(read_line, &c, handler, user);
-    fclose(c.fp);
-    return rc;
+    reader *r = calloc(1, sizeof *r);
+    if (!r)
+        return imd_err_set(err, IMD_ENOMEM, path, 0, "out of memory");
+    r->fp = fopen(path, "r");
+    if (!r->fp) {
+        imd_status s = imd_err_set(err, IMD_EIO, path, 0, "cannot open %s: %s", what,
+                                   strerror(errno));
+        free(r);
+        return s;
+    }
+    r->line = line;
+    r->path = path;
+    r->what = what;
+    r->err = err;
+    r->handler = handler;
+    r->user = user;
+    int rc = ini_parse_stream(read_line, r, handle, r);
+    imd_status s = r->status;
+    /* inih reads on past a line it cannot parse: the first fault is the one to name */
+    if (rc > 0 && s && rc < r->stop_line)
+        s = IMD_OK;
+    if (!s && rc != 0)
+        s = imd_err_set(err, IMD_EINPUT, path, rc > 0 ? rc : 0,
+                        rc > 0 ? "not a [section] or key = value line" : "out of memory");
+    fclose(r->fp);
+    for (size_t i = 0; i < r->nseen; i++)
+        free(r->seen[i]);
+    free(r->seen);
+    free(r);
+    return s;
 }

@@ -179,14 +179,9 @@ imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err
     c->step = 0.1;
     c->t_ic = 0;
     cfg_ctx x = {.c = c, .path = path, .err = err};
-    int rc = imd_ini_parse(path, handle, &x, &x.line);
-    if (rc < 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot open drop configuration: %s",
-                           strerror(errno));
-    if (x.failed)
-        return err->status;
-    if (rc > 0)
-        return imd_err_set(err, IMD_EINPUT, path, rc, "not a key = value line");
+    imd_status s = imd_ini_parse(path, "drop configuration", handle, &x, &x.line, err);
+    if (s)
+        return s;
     static const struct { unsigned bit; const char *key; } required[] = {
         {SEEN_PHI, "[initial] phi_deg"}, {SEEN_THETA, "[initial] theta_deg"},
         {SEEN_Z0, "[initial] suspension_above_O_m"}, {SEEN_G, "[imu] g_m_s2"},

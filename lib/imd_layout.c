@@ -251,15 +251,8 @@ imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err)
 {
     memset(layout, 0, sizeof *layout);
     parse_ctx ctx = {.layout = layout, .path = path, .err = err};
-    int rc = imd_ini_parse(path, handle, &ctx, &ctx.line);
-    if (rc < 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot open layout: %s", strerror(errno));
-    if (ctx.failed)
-        return err ? err->status : IMD_EINPUT;
-    if (rc != 0)
-        return imd_err_set(err, IMD_EINPUT, path, rc > 0 ? rc : 0,
-                           rc > 0 ? "not a key = value line or [section]" : "cannot read");
-    return check(layout, &ctx, err);
+    imd_status s = imd_ini_parse(path, "layout", handle, &ctx, &ctx.line, err);
+    return s ? s : check(layout, &ctx, err);
 }
 
 int imd_layout_channel(const imd_layout *layout, const char *name)

@@ -337,13 +337,8 @@ static imd_status parse(reader *r, const char *path, const char *what, imd_err *
 {
     r->path = path;
     r->err = err;
-    int rc = imd_ini_parse(path, handle, r, &r->line);
-    if (rc < 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot open %s: %s", what, strerror(errno));
-    /* inih reads on past a line it cannot parse: the first fault is the one to name */
-    if (rc > 0 && (!r->failed || rc < err->line))
-        return imd_err_set(err, IMD_EINPUT, path, rc, "not a [section] or key = value line");
-    return r->failed ? err->status : IMD_OK;
+    /* imd_ini stops at the first fault: a bad line, or one the handler refused */
+    return imd_ini_parse(path, what, handle, r, &r->line, err);
 }
 
 static imd_status require(const reader *r, int g, const char *path, const char *what,

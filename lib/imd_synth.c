@@ -96,13 +96,9 @@ imd_status imd_synth_config_read(imd_synth_config *c, const char *path, imd_err 
     memset(c, 0, sizeof *c);
     c->motion.descent_tau = 1;
     ctx x = {c, path, 0, err, 0};
-    int rc = imd_ini_parse(path, handle, &x, &x.line);
-    if (rc < 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot open: %s", strerror(errno));
-    if (x.failed)
-        return err->status;
-    if (rc > 0)
-        return imd_err_set(err, IMD_EINPUT, path, rc, "not a key = value line");
+    imd_status s = imd_ini_parse(path, "synthetic drop configuration", handle, &x, &x.line, err);
+    if (s)
+        return s;
     if (!(c->motion.descent_tau > 0))
         return imd_err_set(err, IMD_EINPUT, path, 0, "[motion] descent_tau_s must be positive");
     return IMD_OK;

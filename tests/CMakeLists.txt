@@ -1,7 +1,7 @@
 add_subdirectory(fuzz)
 
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
-foreach(t frames tape stream layout listing opt curve calib spectrum kin fit chain sim peaks flight hysteresis compare num)
+foreach(t frames tape stream layout listing opt ini curve calib spectrum kin fit chain sim peaks flight hysteresis compare num)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
   target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}"
@@ -207,6 +207,22 @@ imd_cli(bad_decode_cut_in_a_byte 1 --stderr ":6: damaged line: byte 4 has 1 hex 
 imd_cli(bad_encode_layout 3 --one-line --stderr "bad-layout.ini:6: scan.rate_hz" -- encode -l tests/data/bad-layout.ini tests/golden/decode_tiny.csv)
 imd_cli(bad_fftspec_unknown_option 2 --one-line --stderr "unknown option '-z'" -- fftspec -z)
 imd_cli(bad_encode_unknown_option 2 --one-line --stderr "unknown option '--nope'" -- encode --nope)
+
+# Configuration files (lib/imd_ini), through each of the four readers: a NUL byte once cut a
+# value short silently (a rate of 1\0000 read as 1, g of 9\000.8125 as 9), a key given twice was
+# taken, and a directory read as an empty file ("missing key").
+imd_cli(ini_nul_layout 3 --one-line --stderr "tiny.ini:8: a NUL byte" -- sh -c "sed 's/^rate_hz = 10/rate_hz = 1\\x000/' tests/data/tiny-layout.ini > $IMD_WORK/tiny.ini && decode -q -l $IMD_WORK/tiny.ini tests/data/tiny.lst")
+imd_cli(ini_nul_set 3 --one-line --stderr "tiny-set.ini:12: a NUL byte" -- sh -c "cp -r tests/data/tinyset $IMD_WORK/s && sed -i 's/^column = p_rad_s/column = p_r\\x00ad_s/' $IMD_WORK/s/tiny-set.ini && calib -q --set $IMD_WORK/s/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(ini_nul_drop 3 --one-line --stderr-re "d\\.ini:[0-9]+: a NUL byte" -- sh -c "sed 's/^g_m_s2 = 9.8125/g_m_s2 = 9\\x00.8125/' drops/demo/demo.ini > $IMD_WORK/d.ini && kin -q --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
+imd_cli(ini_nul_synth 3 --one-line --stderr-re "s\\.ini:[0-9]+: a NUL byte" -- sh -c "sed 's/^seed = 2/seed = 2\\x003/' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
+imd_cli(ini_twice_set 3 --one-line --stderr "tiny-set.ini:13: [channel p] column: given twice" -- sh -c "cp -r tests/data/tinyset $IMD_WORK/s && sed -i 's/^column = p_rad_s/column = p_rad_s\\ncolumn = q_rad_s/' $IMD_WORK/s/tiny-set.ini && calib -q --set $IMD_WORK/s/tiny-set.ini tests/data/codes-edge.csv")
+imd_cli(ini_twice_drop 3 --one-line --stderr-re "d\\.ini:[0-9]+: \\[pitot\\] F1: given twice" -- sh -c "cp drops/demo/demo.ini $IMD_WORK/d.ini && printf '[pitot]\\nF1 = 2\\n' >> $IMD_WORK/d.ini && kin -q --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
+imd_cli(ini_twice_synth 3 --one-line --stderr-re "s\\.ini:[0-9]+: \\[synth\\] seed: given twice" -- sh -c "sed 's/^seed = 2/seed = 2\\nseed = 3/' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
+imd_cli(ini_dir_layout 4 --one-line --stderr "decode: tests/data: cannot read layout: Is a directory" -- decode -l tests/data drops/demo/demo.lst)
+imd_cli(ini_dir_set 4 --one-line --stderr "calib: tests/data: cannot read calibration set: Is a directory" -- calib --set tests/data tests/data/codes-edge.csv)
+imd_cli(ini_dir_drop 4 --one-line --stderr "kin: tests/data: cannot read drop configuration: Is a directory" -- kin --drop tests/data tests/golden/calib_demo.csv)
+imd_cli(ini_dir_synth 4 --one-line --stderr "synth: tests/data: cannot read synthetic drop configuration: Is a directory" -- synth -c tests/data -d drops/demo/demo.ini)
+imd_cli(ini_endless_layout 3 --one-line --stderr "/dev/zero:1: a NUL byte" -- decode -l /dev/zero drops/demo/demo.lst)
 
 # kin
 set(KIN_DEMO "decode -q drops/demo/demo.lst | calib -q")

@@ -82,7 +82,7 @@ static void test_errors(void)
            GOOD_SCAN GOOD_FAULT, IMD_EINPUT, 0, "overlap");
     expect(GOOD_MEMORY "[scan]\nrate_hz = 10\nadc_bits = 12\nchannels = p q r\nmux = 8 9\n" GOOD_FAULT,
            IMD_EINPUT, 0, "2 numbers for 3 channels");
-    expect(GOOD_MEMORY "this is not ini\n", IMD_EINPUT, 4, "not a key = value");
+    expect(GOOD_MEMORY "this is not ini\n", IMD_EINPUT, 4, "not a [section] or key = value line");
 
     imd_layout L;
     imd_err err = {0};

@@ -6,6 +6,8 @@
 #   --stdout FILE   standard output equals tests/golden/FILE (IMD_UPDATE_GOLDEN=1 rewrites it);
 #   --stdin FILE    feeds FILE on standard input;
 #   --stderr TEXT   standard error contains TEXT;
+#   --stderr-re RE  standard error has a line matching the extended regular expression RE
+#                   (a line number of a shipped file that may move: 'd\.ini:[0-9]+: cause');
 #   --stdout-has TEXT  standard output contains TEXT;
 #   --one-line      standard error is exactly one line (the rule for every failure);
 #   --quiet         standard error is empty.
@@ -13,12 +15,13 @@
 set -u
 name=$1 want=$2
 shift 2
-golden= stdin=/dev/null stderr_has= stdout_has= one_line= quiet=
+golden= stdin=/dev/null stderr_has= stderr_re= stdout_has= one_line= quiet=
 while [ "$1" != "--" ]; do
   case $1 in
     --stdout) golden=$2; shift 2 ;;
     --stdin) stdin=$2; shift 2 ;;
     --stderr) stderr_has=$2; shift 2 ;;
+    --stderr-re) stderr_re=$2; shift 2 ;;
     --stdout-has) stdout_has=$2; shift 2 ;;
     --one-line) one_line=1; shift ;;
     --quiet) quiet=1; shift ;;
@@ -50,6 +53,9 @@ if [ -n "$golden" ]; then
 fi
 if [ -n "$stderr_has" ] && ! grep -qF -- "$stderr_has" "$err"; then
   echo "$name: standard error lacks '$stderr_has'"; fail=1
+fi
+if [ -n "$stderr_re" ] && ! grep -qE -- "$stderr_re" "$err"; then
+  echo "$name: standard error matches no '$stderr_re'"; fail=1
 fi
 if [ -n "$stdout_has" ] && ! grep -qF -- "$stdout_has" "$out"; then
   echo "$name: standard output lacks '$stdout_has'"; fail=1

@@ -1,0 +1,158 @@
+/* imd_ini: what inih would take silently is refused, naming the file and the line. */
+#include <stdlib.h>
+
+#include "imd_ini.h"
+#include "imd_test.h"
+
+typedef struct got {
+    int calls;
+    long *line;
+    char last[64];
+    long last_line;
+    int fail_at; /* the handler fails on this call (1-based); 0: never */
+} got;
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    got *g = user;
+    g->calls++;
+    snprintf(g->last, sizeof g->last, "%s/%s=%s", section, name, value);
+    g->last_line = *g->line;
+    return g->fail_at != g->calls;
+}
+
+/* Parse `text` (size bytes: it may hold NULs); the status, *g and err filled. */
+static imd_status parse(const char *text, size_t size, got *g, imd_err *err)
+{
+    const char *dir = getenv("TMPDIR");
+    char path[512];
+    snprintf(path, sizeof path, "%s/imd_test_ini.ini", dir ? dir : "/tmp");
+    FILE *fp = fopen(path, "wb");
+    if (fp) {
+        fwrite(text, 1, size, fp);
+        fclose(fp);
+    }
+    long line = -1;
+    g->line = &line;
+    memset(err, 0, sizeof *err);
+    return imd_ini_parse(path, "test file", handler, g, &line, err);
+}
+
+#define PARSE(text, g, err) parse(text, sizeof text - 1, g, err)
+
+static void expect_refused(const char *text, size_t size, imd_status want, long line,
+                           const char *cause)
+{
+    got g = {0};
+    imd_err err;
+    CHECK_INT(parse(text, size, &g, &err), want);
+    CHECK_INT(err.status, want);
+    CHECK_INT(err.line, line);
+    if (!strstr(err.msg, cause))
+        fprintf(stderr, "  message was: '%s', want '%s'\n", err.msg, cause);
+    CHECK(strstr(err.msg, cause) != NULL);
+    CHECK(strstr(err.file, "imd_test_ini.ini") != NULL);
+}
+
+#define REFUSED(text, line, cause) expect_refused(text, sizeof text - 1, IMD_EINPUT, line, cause)
+
+static void test_good(void)
+{
+    got g = {0};
+    imd_err err;
+    /* comments, an inline comment, spaces before a key, CR LF, a last line without its end */
+    CHECK_INT(PARSE("; c\n# c\n[a]\nx = 1 ; one\n  y = 2\r\n[b]\nx = 3", &g, &err), IMD_OK);
+    CHECK_INT(g.calls, 3);
+    CHECK_STR(g.last, "b/x=3");
+    CHECK_INT(g.last_line, 7);
+    /* a section given twice, its keys once each; a comment far longer than inih's line */
+    char text[1200];
+    memset(text, 0, sizeof text);
+    strcpy(text, "[a]\nx = 1\n; ");
+    memset(text + strlen(text), 'c', 1000);
+    strcat(text, "\ny = 2 ; ");
+    memset(text + strlen(text), 'd', 150);
+    strcat(text, "\n[a]\nz = 3\n");
+    g = (got){0};
+    CHECK_INT(parse(text, strlen(text), &g, &err), IMD_OK);
+    CHECK_INT(g.calls, 3);
+    CHECK_STR(g.last, "a/z=3");
+    CHECK_INT(g.last_line, 6);
+    /* an indented line is a key of its own, never the continuation of the one before */
+    g = (got){0};
+    CHECK_INT(PARSE("[a]\nx = 1\n    y = 2\n", &g, &err), IMD_OK);
+    CHECK_STR(g.last, "a/y=2");
+    g = (got){0};
+    CHECK_INT(PARSE("[a]\nx = 1\n    more\n", &g, &err), IMD_EINPUT);
+    CHECK_INT(err.line, 3);
+    CHECK(strstr(err.msg, "not a [section] or key = value line") != NULL);
+}
+
+static void test_refused(void)
+{
+    /* a NUL byte cut the value short: a rate of "1\0" "0" read as 1 */
+    REFUSED("[scan]\nrate_hz = 1\0" "0\n", 2, "a NUL byte");
+    REFUSED("\0", 1, "a NUL byte");
+    REFUSED("[a]\nx = 1\nx = 2\n", 3, "[a] x: given twice");
+    REFUSED("[a]\nx = 1\n[b]\n[a]\nx = 2\n", 5, "[a] x: given twice");
+    REFUSED("[a]\nx = 1\nnot ini\n", 3, "not a [section] or key = value line");
+    /* the first fault is named: a bad line before a refused key, or before a NUL */
+    got g1 = {.fail_at = 2};
+    imd_err e1;
+    CHECK_INT(PARSE("[a]\nx = 1\nnot ini\ny = 2\n", &g1, &e1), IMD_EINPUT);
+    CHECK_INT(e1.line, 3);
+    CHECK(strstr(e1.msg, "not a [section] or key = value line") != NULL);
+    REFUSED("[a]\nnot ini\nx = 1\0\n", 2, "not a [section] or key = value line");
+    REFUSED("[a]\nx = 1\ny = 2\0\nnot ini\n", 3, "a NUL byte");
+    char text[5000];
+    strcpy(text, "[a]\n;");
+    memset(text + 5, 'c', 4200);
+    text[4205] = '\n';
+    expect_refused(text, 4206, IMD_EINPUT, 2, "a line longer than 4096 characters");
+    strcpy(text, "[a]\nx = ");
+    memset(text + 8, 'v', 300);
+    expect_refused(text, 308, IMD_EINPUT, 2, "a key = value line longer than 198 characters");
+    strcpy(text, "[");
+    memset(text + 1, 's', 50);
+    strcpy(text + 51, "]\nx = 1\n");
+    expect_refused(text, strlen(text), IMD_EINPUT, 1, "a section name longer than 49 characters");
+    text[50] = ']'; /* 49 characters: taken */
+    got g = {0};
+    imd_err err;
+    CHECK_INT(parse(text, strlen(text), &g, &err), IMD_OK);
+    CHECK_INT(g.calls, 1);
+}
+
+static void test_handler_fails(void)
+{
+    got g = {.fail_at = 2};
+    imd_err err;
+    CHECK_INT(PARSE("[a]\nx = 1\ny = 2\nz = 3\n", &g, &err), IMD_EINPUT);
+    CHECK_INT(g.calls, 2); /* reading stops at the first failure */
+}
+
+static void test_io(void)
+{
+    got g = {0};
+    imd_err err = {0};
+    long line;
+    g.line = &line;
+    /* a directory opens, and reading it fails: an I/O error, not a missing key */
+    CHECK_INT(imd_ini_parse(IMD_SOURCE_DIR "/tests", "test file", handler, &g, &line, &err),
+              IMD_EIO);
+    CHECK(strstr(err.msg, "cannot read test file: Is a directory") != NULL);
+    CHECK_INT(g.calls, 0);
+    CHECK_INT(imd_ini_parse("/nonexistent/x.ini", "test file", handler, &g, &line, &err), IMD_EIO);
+    CHECK(strstr(err.msg, "cannot open test file: No such file") != NULL);
+    /* err may be NULL */
+    CHECK_INT(imd_ini_parse("/nonexistent/x.ini", "test file", handler, &g, &line, NULL), IMD_EIO);
+}
+
+int main(void)
+{
+    test_good();
+    test_refused();
+    test_handler_fails();
+    test_io();
+    return TEST_REPORT();
+}
