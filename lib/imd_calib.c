@@ -2,7 +2,7 @@
 
 #include "imd_ini.h"
 
-#include <errno.h>
+#include <float.h>
 #include <libgen.h>
 #include <math.h>
 #include <stdlib.h>
@@ -15,36 +15,30 @@
 
 typedef struct set_ctx {
     imd_calib_set *set;
-    long line;
     char dir[512];
     char daq[512];
-    imd_err *err;
-    int failed;
 } set_ctx;
 
+/* A calibration set's keys (docs/calib.md): one [channel NAME] section per channel. */
+enum { S_NAME, S_TABLE, S_COLUMN, S_COLUMN2, S_CURVE, S_LINEAR, S_CURVE_PER_VOLT,
+       S_PER_CURVE_INPUT, S_COLUMN2_PER_UNIT, S_N };
+static const imd_ini_key set_keys[S_N] = {
+    [S_NAME] = {"set", "name", 0, 0, 0, 0},
+    [S_TABLE] = {"acquisition", "table", IMD_INI_REQUIRED, 0, 0, 0},
+    [S_COLUMN] = {"channel *", "column", 0, 0, 0, 0},
+    [S_COLUMN2] = {"channel *", "column2", 0, 0, 0, 0},
+    [S_CURVE] = {"channel *", "curve", 0, 0, 0, 0},
+    [S_LINEAR] = {"channel *", "linear", 0, 0, 0, 0},
+    [S_CURVE_PER_VOLT] = {"channel *", "curve_per_volt", 0, 1, -DBL_MAX, DBL_MAX},
+    [S_PER_CURVE_INPUT] = {"channel *", "per_curve_input", 0, 1, -DBL_MAX, DBL_MAX},
+    [S_COLUMN2_PER_UNIT] = {"channel *", "column2_per_unit", 0, 1, -DBL_MAX, DBL_MAX},
+};
 
 /* dir/name into dst; -1 when it does not fit. */
 static int join_path(char *dst, size_t size, const char *dir, const char *name)
 {
     int n = snprintf(dst, size, "%s/%s", dir, name);
     return n < 0 || (size_t)n >= size ? -1 : 0;
-}
-
-static int fail(set_ctx *ctx, const char *what, const char *section, const char *name)
-{
-    if (!ctx->failed)
-        imd_err_set(ctx->err, IMD_EINPUT, ctx->set->path, ctx->line, "[%s] %s: %s", section,
-                    name, what);
-    ctx->failed = 1;
-    return 0;
-}
-
-static int number(const char *value, double *out)
-{
-    char *end;
-    errno = 0;
-    *out = strtod(value, &end);
-    return end != value && !*end && !errno && isfinite(*out) ? 0 : -1;
 }
 
 static imd_sensor *sensor_for(imd_calib_set *set, const char *channel)
@@ -60,48 +54,45 @@ static imd_sensor *sensor_for(imd_calib_set *set, const char *channel)
     return s;
 }
 
-static int handle(void *user, const char *section, const char *name, const char *value)
+static imd_status set_value(imd_ini *ini, int key, const char *value, const double *v,
+                            void *user)
 {
     set_ctx *ctx = user;
-    if (ctx->failed)
-        return 0;
-    if (strcmp(section, "set") == 0 && strcmp(name, "name") == 0) {
+    if (key == S_NAME) {
         snprintf(ctx->set->name, sizeof ctx->set->name, "%s", value);
-        return 1;
+        return IMD_OK;
     }
-    if (strcmp(section, "acquisition") == 0 && strcmp(name, "table") == 0) {
-        if (join_path(ctx->daq, sizeof ctx->daq, ctx->dir, value) != 0)
-            return fail(ctx, "path too long", section, name);
-        return 1;
-    }
-    if (strncmp(section, "channel ", 8) != 0)
-        return fail(ctx, "unknown section or key", section, name);
-    imd_sensor *s = sensor_for(ctx->set, section + 8);
+    if (key == S_TABLE)
+        return join_path(ctx->daq, sizeof ctx->daq, ctx->dir, value) != 0
+                   ? imd_ini_bad(ini, "path too long")
+                   : IMD_OK;
+    imd_sensor *s = sensor_for(ctx->set, ini->section + 8); /* "channel NAME" */
     if (!s)
-        return fail(ctx, "too many channels, or a name too long", section, name);
-    double x;
-    if (strcmp(name, "column") == 0 || strcmp(name, "column2") == 0) {
-        int second = name[6] == '2';
-        char *col = second ? s->column2 : s->column;
+        return imd_ini_bad(ini, "too many channels, or a name too long");
+    switch (key) {
+    case S_COLUMN:
+    case S_COLUMN2: {
+        char *col = key == S_COLUMN2 ? s->column2 : s->column;
         if (strlen(value) >= sizeof s->column)
-            return fail(ctx, "a column name of 48 characters or more", section, name);
+            return imd_ini_bad(ini, "a column name of 48 characters or more");
         snprintf(col, sizeof s->column, "%s", value);
-        *(second ? &s->column2_line : &s->column_line) = ctx->line;
-    } else if (strcmp(name, "curve") == 0 || strcmp(name, "linear") == 0) {
-        s->kind = name[0] == 'c' ? IMD_SENSOR_CURVE : IMD_SENSOR_LINEAR;
-        if (join_path(s->file, sizeof s->file, ctx->dir, value) != 0)
-            return fail(ctx, "path too long", section, name);
-    } else if (strcmp(name, "curve_per_volt") == 0 || strcmp(name, "per_curve_input") == 0 ||
-               strcmp(name, "column2_per_unit") == 0) {
-        if (number(value, &x) != 0 || x == 0)
-            return fail(ctx, "not a non-zero number", section, name);
-        *(name[0] == 'c' && name[1] == 'u'   ? &s->curve_per_volt
-          : name[0] == 'p'                   ? &s->per_curve_input
-                                             : &s->column2_per_unit) = x;
-    } else {
-        return fail(ctx, "unknown key", section, name);
+        *(key == S_COLUMN2 ? &s->column2_line : &s->column_line) = ini->line;
+        break;
     }
-    return 1;
+    case S_CURVE:
+    case S_LINEAR:
+        s->kind = key == S_CURVE ? IMD_SENSOR_CURVE : IMD_SENSOR_LINEAR;
+        if (join_path(s->file, sizeof s->file, ctx->dir, value) != 0)
+            return imd_ini_bad(ini, "path too long");
+        break;
+    default: /* S_CURVE_PER_VOLT, S_PER_CURVE_INPUT, S_COLUMN2_PER_UNIT */
+        if (v[0] == 0)
+            return imd_ini_bad(ini, "not a non-zero number");
+        *(key == S_CURVE_PER_VOLT    ? &s->curve_per_volt
+          : key == S_PER_CURVE_INPUT ? &s->per_curve_input
+                                     : &s->column2_per_unit) = v[0];
+    }
+    return IMD_OK;
 }
 
 static imd_status read_daq(imd_calib_set *set, const char *path, imd_err *err)
@@ -220,13 +211,11 @@ imd_status imd_calib_read(imd_calib_set *set, const char *path, imd_err *err)
 {
     memset(set, 0, sizeof *set);
     snprintf(set->path, sizeof set->path, "%s", path);
-    set_ctx ctx = {.set = set, .err = err};
+    set_ctx ctx = {.set = set};
     char copy[512];
     snprintf(copy, sizeof copy, "%s", path);
     snprintf(ctx.dir, sizeof ctx.dir, "%s", dirname(copy));
-    imd_status s = imd_ini_parse(path, "calibration set", handle, &ctx, &ctx.line, err);
-    if (!s && !ctx.daq[0])
-        s = imd_err_set(err, IMD_EINPUT, path, 0, "missing key [acquisition] table");
+    imd_status s = imd_ini_read(path, "calibration set", set_keys, S_N, set_value, &ctx, err);
     if (!s)
         s = read_daq(set, ctx.daq, err);
     if (!s)

@@ -1,6 +1,8 @@
 #include "imd_ini.h"
 
 #include <errno.h>
+#include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -167,5 +169,109 @@ imd_status imd_ini_parse(const char *path, const char *what, ini_handler handler
         free(r->seen[i]);
     free(r->seen);
     free(r);
+    return s;
+}
+
+/* ---- key tables ------------------------------------------------------------------------- */
+
+typedef struct table_ctx {
+    imd_ini ini;
+    imd_ini_value_fn value;
+    void *user;
+} table_ctx;
+
+static int section_matches(const char *pattern, const char *section)
+{
+    size_t n = strlen(pattern);
+    if (n >= 2 && pattern[n - 1] == '*' && pattern[n - 2] == ' ') /* "channel *" */
+        return strncmp(pattern, section, n - 1) == 0 && section[n - 1] != '\0';
+    return strcmp(pattern, section) == 0;
+}
+
+imd_status imd_ini_fail(const imd_ini *ini, const char *fmt, ...)
+{
+    char msg[IMD_ERR_MSG];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    return imd_err_set(ini->err, IMD_EINPUT, ini->path, ini->line, "%s", msg);
+}
+
+imd_status imd_ini_bad(const imd_ini *ini, const char *why)
+{
+    return imd_ini_fail(ini, "[%s] %s: %s", ini->section, ini->name, why);
+}
+
+int imd_ini_given(const imd_ini *ini, int key)
+{
+    return key >= 0 && key < ini->nkeys && ini->given[key];
+}
+
+imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char *value, double *v)
+{
+    const char *s = value;
+    char *end;
+    for (int i = 0; i < k->n; i++) {
+        errno = 0;
+        v[i] = strtod(s, &end);
+        if (end == s || errno == ERANGE || !isfinite(v[i]))
+            break;
+        s = end;
+        if (i + 1 == k->n) {
+            s += strspn(s, " \t");
+            if (*s)
+                break;
+            for (int j = 0; j < k->n; j++)
+                if (!(k->flags & IMD_INI_ABOVE_LO ? v[j] > k->lo : v[j] >= k->lo) ||
+                    !(v[j] <= k->hi))
+                    return imd_ini_fail(ini, "[%s] %s: '%.40s' is out of range %c%g, %g]",
+                                        ini->section, ini->name, value,
+                                        k->flags & IMD_INI_ABOVE_LO ? '(' : '[', k->lo, k->hi);
+            return IMD_OK;
+        }
+    }
+    if (k->n == 1)
+        return imd_ini_fail(ini, "[%s] %s: '%.40s' is not a number", ini->section, ini->name,
+                            value);
+    return imd_ini_fail(ini, "[%s] %s: '%.40s' is not %d numbers", ini->section, ini->name,
+                        value, k->n);
+}
+
+static int table_handle(void *user, const char *section, const char *name, const char *value)
+{
+    table_ctx *x = user;
+    imd_ini *ini = &x->ini;
+    ini->section = section;
+    ini->name = name;
+    int key = -1;
+    for (int i = 0; i < ini->nkeys && key < 0; i++)
+        if (strcmp(ini->keys[i].name, name) == 0 && section_matches(ini->keys[i].section, section))
+            key = i;
+    if (key < 0)
+        return imd_ini_bad(ini, "unknown key"), 0;
+    double v[IMD_INI_NUMBERS_MAX];
+    const imd_ini_key *k = &ini->keys[key];
+    if (k->n > 0 && imd_ini_numbers(ini, k, value, v) != IMD_OK)
+        return 0;
+    if (x->value(ini, key, value, v, x->user) != IMD_OK)
+        return 0;
+    ini->given[key] = 1;
+    return 1;
+}
+
+imd_status imd_ini_read(const char *path, const char *what, const imd_ini_key *keys, int nkeys,
+                        imd_ini_value_fn value, void *user, imd_err *err)
+{
+    table_ctx x = {{.path = path, .keys = keys, .nkeys = nkeys, .err = err}, value, user};
+    x.ini.given = calloc((size_t)nkeys + 1, 1);
+    if (!x.ini.given)
+        return imd_err_set(err, IMD_ENOMEM, path, 0, "out of memory");
+    imd_status s = imd_ini_parse(path, what, table_handle, &x, &x.ini.line, err);
+    for (int i = 0; !s && i < nkeys; i++)
+        if ((keys[i].flags & IMD_INI_REQUIRED) && !x.ini.given[i])
+            s = imd_err_set(err, IMD_EINPUT, path, 0, "missing key [%s] %s", keys[i].section,
+                            keys[i].name);
+    free(x.ini.given);
     return s;
 }

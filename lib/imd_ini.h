@@ -25,4 +25,59 @@
 imd_status imd_ini_parse(const char *path, const char *what, ini_handler handler, void *user,
                          long *line, imd_err *err);
 
+/* ---- key tables: what every configuration reader shares ------------------------------- */
+
+#define IMD_INI_NUMBERS_MAX 3
+
+enum {
+    IMD_INI_REQUIRED = 1, /* "missing key [section] name" when absent */
+    IMD_INI_ABOVE_LO = 2  /* the range is (lo, hi]: lo itself is refused */
+};
+
+/* One key a file may hold.  `section` "channel *" matches every section
+ * "channel NAME".  A key of n numbers (1 to IMD_INI_NUMBERS_MAX, separated
+ * by spaces) is parsed here, each finite and within its range, and refused
+ * otherwise ("[pitot] F1: '0' is out of range (0, 10]"); n = 0: the reader
+ * takes the text as it is. */
+typedef struct imd_ini_key {
+    const char *section, *name;
+    unsigned flags;
+    int n;
+    double lo, hi;
+} imd_ini_key;
+
+/* The key being read, for the reader's value function and its messages. */
+typedef struct imd_ini {
+    const char *path;
+    long line;
+    const char *section, *name;
+    const imd_ini_key *keys;
+    int nkeys;
+    unsigned char *given; /* per key: given in the file */
+    imd_err *err;
+} imd_ini;
+
+/* Called for every key of the table that the file gives: `key` is its index,
+ * v its numbers (n > 0).  Returns IMD_OK, or the status of imd_ini_fail. */
+typedef imd_status (*imd_ini_value_fn)(imd_ini *ini, int key, const char *value,
+                                       const double *v, void *user);
+
+/* Read `path` against the table: an unknown key ("[s] k: unknown key"), a
+ * key given twice, a bad number and a missing required key are refused with
+ * the file and the line, as imd_ini_parse's causes. */
+imd_status imd_ini_read(const char *path, const char *what, const imd_ini_key *keys, int nkeys,
+                        imd_ini_value_fn value, void *user, imd_err *err);
+
+/* IMD_EINPUT "FILE:LINE: cause" at the key being read. */
+imd_status imd_ini_fail(const imd_ini *ini, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
+/* IMD_EINPUT "FILE:LINE: [section] name: why". */
+imd_status imd_ini_bad(const imd_ini *ini, const char *why);
+/* The n numbers of `value` by k's rule, as a table's are read (a value that is
+ * a number or a word, say). */
+imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char *value,
+                           double *v);
+/* Whether the file gave keys[key] (so far, during the reading). */
+int imd_ini_given(const imd_ini *ini, int key);
+
 #endif

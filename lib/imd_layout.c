@@ -28,36 +28,35 @@ int imd_parse_range(const char *s, imd_range *range)
     return 0;
 }
 
-/* The parse state; imd_ini_parse keeps `line` at the line being handled. */
+/* The layout's keys (docs/formats.md): every one required but `reserved`. */
+enum { L_RAM, L_DATA, L_RATE, L_BITS, L_CHANNELS, L_MUX, L_FAULT_REGION, L_FAULT_CHANNELS,
+       L_THRESHOLD, L_ADDED, L_RESERVED, L_N };
+static const imd_ini_key layout_keys[L_N] = {
+    [L_RAM] = {"memory", "ram", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_DATA] = {"memory", "data", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_RATE] = {"scan", "rate_hz", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_BITS] = {"scan", "adc_bits", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_CHANNELS] = {"scan", "channels", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_MUX] = {"scan", "mux", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_FAULT_REGION] = {"fault", "region", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_FAULT_CHANNELS] = {"fault", "channels", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_THRESHOLD] = {"fault", "threshold_counts", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_ADDED] = {"fault", "added_counts", IMD_INI_REQUIRED, 0, 0, 0},
+    [L_RESERVED] = {"memory", "reserved", 0, 0, 0, 0},
+};
+
 typedef struct parse_ctx {
     imd_layout *layout;
-    const char *path;
-    long line;
-    imd_err *err;
-    int failed;
-    unsigned seen; /* bit per required key */
     int nmux;
 } parse_ctx;
 
-enum {
-    SEEN_RAM = 1 << 0, SEEN_DATA = 1 << 1, SEEN_RATE = 1 << 2, SEEN_BITS = 1 << 3,
-    SEEN_CHANNELS = 1 << 4, SEEN_MUX = 1 << 5, SEEN_FAULT_REGION = 1 << 6,
-    SEEN_FAULT_CHANNELS = 1 << 7, SEEN_THRESHOLD = 1 << 8, SEEN_ADDED = 1 << 9,
-    SEEN_RESERVED = 1 << 10
-};
-
-
-static int fail(parse_ctx *ctx, const char *fmt, const char *a, const char *b)
+static imd_status fail(const imd_ini *ini, const char *fmt, const char *a, const char *b)
 {
-    if (!ctx->failed) {
-        char msg[IMD_ERR_MSG], qa[100], qb[100];
-        snprintf(qa, sizeof qa, "%s", a); /* a value of any length: quote its start */
-        snprintf(qb, sizeof qb, "%s", b);
-        snprintf(msg, sizeof msg, fmt, qa, qb);
-        imd_err_set(ctx->err, IMD_EINPUT, ctx->path, ctx->line, "%s", msg);
-        ctx->failed = 1;
-    }
-    return 0;
+    char msg[IMD_ERR_MSG], qa[100], qb[100];
+    snprintf(qa, sizeof qa, "%s", a); /* a value of any length: quote its start */
+    snprintf(qb, sizeof qb, "%s", b);
+    snprintf(msg, sizeof msg, fmt, qa, qb);
+    return imd_ini_fail(ini, "%s", msg);
 }
 
 static int parse_long(const char *s, long lo, long hi, long *out)
@@ -101,108 +100,79 @@ static int valid_name(const char *s)
     return 1;
 }
 
-static int handle(void *user, const char *section, const char *name, const char *value)
+static imd_status value_of(imd_ini *ini, int k, const char *value, const double *v, void *user)
 {
+    (void)v;
     parse_ctx *ctx = user;
     imd_layout *L = ctx->layout;
-    if (ctx->failed)
-        return 0;
     char key[96];
-    snprintf(key, sizeof key, "%s.%s", section, name);
-    unsigned bit = 0;
+    snprintf(key, sizeof key, "%s.%s", ini->section, ini->name);
     char words[IMD_MAX_CHANNELS][IMD_NAME_MAX];
     char ranges[IMD_MAX_RANGES][48];
     long x;
 
-    if (strcmp(key, "memory.ram") == 0 || strcmp(key, "memory.data") == 0 ||
-        strcmp(key, "fault.region") == 0) {
+    if (k == L_RAM || k == L_DATA || k == L_FAULT_REGION) {
         imd_range r;
         if (imd_parse_range(value, &r) != 0)
-            return fail(ctx, "%s: '%s' is not an address range FIRST-LAST", key, value);
-        if (key[0] == 'f') {
-            L->fault_region = r;
-            bit = SEEN_FAULT_REGION;
-        } else if (key[7] == 'r') {
-            L->ram = r;
-            bit = SEEN_RAM;
-        } else {
-            L->data = r;
-            bit = SEEN_DATA;
-        }
-    } else if (strcmp(key, "memory.reserved") == 0) {
+            return fail(ini, "%s: '%s' is not an address range FIRST-LAST", key, value);
+        *(k == L_RAM ? &L->ram : k == L_DATA ? &L->data : &L->fault_region) = r;
+    } else if (k == L_RESERVED) {
         int n = split_words(value, ranges[0], sizeof ranges[0], IMD_MAX_RANGES);
         if (n < 0)
-            return fail(ctx, "%s: more than 32 ranges, or a range too long%s", key, "");
+            return fail(ini, "%s: more than 32 ranges, or a range too long%s", key, "");
         L->nreserved = 0;
         for (int i = 0; i < n; i++)
             if (imd_parse_range(ranges[i], &L->reserved[L->nreserved++]) != 0)
-                return fail(ctx, "%s: '%s' is not an address range FIRST-LAST", key, ranges[i]);
-        bit = SEEN_RESERVED;
-    } else if (strcmp(key, "scan.rate_hz") == 0) {
+                return fail(ini, "%s: '%s' is not an address range FIRST-LAST", key, ranges[i]);
+    } else if (k == L_RATE) {
         char *end;
         L->rate_hz = strtod(value, &end);
         if (end == value || *end || !(L->rate_hz > 0 && L->rate_hz < 1e9))
-            return fail(ctx, "%s: '%s' is not a positive rate in Hz", key, value);
-        bit = SEEN_RATE;
-    } else if (strcmp(key, "scan.adc_bits") == 0) {
+            return fail(ini, "%s: '%s' is not a positive rate in Hz", key, value);
+    } else if (k == L_BITS) {
         if (parse_long(value, 12, 12, &x) != 0)
-            return fail(ctx, "%s: '%s': the packing is defined for 12-bit codes only", key, value);
+            return fail(ini, "%s: '%s': the packing is defined for 12-bit codes only", key, value);
         L->adc_bits = (int)x;
-        bit = SEEN_BITS;
-    } else if (strcmp(key, "scan.channels") == 0) {
+    } else if (k == L_CHANNELS) {
         int n = split_words(value, L->channel[0], IMD_NAME_MAX, IMD_MAX_CHANNELS);
         if (n <= 0)
-            return fail(ctx, "%s: give 1 to 16 channel names of at most 15 characters%s", key, "");
+            return fail(ini, "%s: give 1 to 16 channel names of at most 15 characters%s", key, "");
         for (int i = 0; i < n; i++) {
             if (!valid_name(L->channel[i]))
-                return fail(ctx, "%s: '%s' is not a name of a-z, 0-9 and _", key, L->channel[i]);
+                return fail(ini, "%s: '%s' is not a name of a-z, 0-9 and _", key, L->channel[i]);
             for (int j = 0; j < i; j++)
                 if (strcmp(L->channel[i], L->channel[j]) == 0)
-                    return fail(ctx, "%s: channel '%s' is named twice", key, L->channel[i]);
+                    return fail(ini, "%s: channel '%s' is named twice", key, L->channel[i]);
         }
         L->nchannels = n;
-        bit = SEEN_CHANNELS;
-    } else if (strcmp(key, "scan.mux") == 0) {
+    } else if (k == L_MUX) {
         int n = split_words(value, words[0], IMD_NAME_MAX, IMD_MAX_CHANNELS);
         if (n <= 0)
-            return fail(ctx, "%s: '%s' is not a list of multiplexer numbers", key, value);
+            return fail(ini, "%s: '%s' is not a list of multiplexer numbers", key, value);
         for (int i = 0; i < n; i++) {
             if (parse_long(words[i], 0, 255, &x) != 0)
-                return fail(ctx, "%s: '%s' is not a multiplexer number 0-255", key, words[i]);
+                return fail(ini, "%s: '%s' is not a multiplexer number 0-255", key, words[i]);
             L->mux[i] = (int)x;
         }
         ctx->nmux = n; /* checked against the channels at the end */
-        bit = SEEN_MUX;
-    } else if (strcmp(key, "fault.channels") == 0) {
+    } else if (k == L_FAULT_CHANNELS) {
         int n = split_words(value, words[0], IMD_NAME_MAX, IMD_MAX_CHANNELS);
         if (n < 0)
-            return fail(ctx, "%s: '%s' is not a list of channel names", key, value);
-        if (!(ctx->seen & SEEN_CHANNELS))
-            return fail(ctx, "%s: give [scan] channels before [fault] channels%s", key, "");
+            return fail(ini, "%s: '%s' is not a list of channel names", key, value);
+        if (!imd_ini_given(ini, L_CHANNELS))
+            return fail(ini, "%s: give [scan] channels before [fault] channels%s", key, "");
         for (int i = 0; i < n; i++) {
             int c = imd_layout_channel(L, words[i]);
             if (c < 0)
-                return fail(ctx, "%s: '%s' is not one of the scanned channels", key, words[i]);
+                return fail(ini, "%s: '%s' is not one of the scanned channels", key, words[i]);
             L->fault_channel[c] = 1;
         }
-        bit = SEEN_FAULT_CHANNELS;
-    } else if (strcmp(key, "fault.threshold_counts") == 0) {
+    } else { /* L_THRESHOLD, L_ADDED */
         if (parse_long(value, 1, 4095, &x) != 0)
-            return fail(ctx, "%s: '%s' is not a count 1-4095", key, value);
-        L->fault_threshold = (int)x;
-        bit = SEEN_THRESHOLD;
-    } else if (strcmp(key, "fault.added_counts") == 0) {
-        if (parse_long(value, 1, 4095, &x) != 0)
-            return fail(ctx, "%s: '%s' is not a count 1-4095", key, value);
-        L->fault_added = (int)x;
-        bit = SEEN_ADDED;
-    } else {
-        return fail(ctx, "unknown key '%s'%s", key, "");
+            return fail(ini, "%s: '%s' is not a count 1-4095", key, value);
+        *(k == L_THRESHOLD ? &L->fault_threshold : &L->fault_added) = (int)x;
     }
-    if (ctx->seen & bit)
-        return fail(ctx, "%s is given twice%s", key, "");
-    ctx->seen |= bit;
-    return 1;
+    return IMD_OK;
 }
 
 static int by_first(const void *a, const void *b)
@@ -211,19 +181,8 @@ static int by_first(const void *a, const void *b)
     return x->first < y->first ? -1 : x->first > y->first;
 }
 
-static imd_status check(imd_layout *L, const parse_ctx *ctx, imd_err *err)
+static imd_status check(imd_layout *L, const parse_ctx *ctx, const char *path, imd_err *err)
 {
-    static const struct { unsigned bit; const char *key; } required[] = {
-        {SEEN_RAM, "[memory] ram"}, {SEEN_DATA, "[memory] data"},
-        {SEEN_RATE, "[scan] rate_hz"}, {SEEN_BITS, "[scan] adc_bits"},
-        {SEEN_CHANNELS, "[scan] channels"}, {SEEN_MUX, "[scan] mux"},
-        {SEEN_FAULT_REGION, "[fault] region"}, {SEEN_FAULT_CHANNELS, "[fault] channels"},
-        {SEEN_THRESHOLD, "[fault] threshold_counts"}, {SEEN_ADDED, "[fault] added_counts"},
-    };
-    const char *path = ctx->path;
-    for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
-        if (!(ctx->seen & required[i].bit))
-            return imd_err_set(err, IMD_EINPUT, path, 0, "missing key %s", required[i].key);
     int nmux = ctx->nmux;
     if (nmux != L->nchannels)
         return imd_err_set(err, IMD_EINPUT, path, 0,
@@ -250,9 +209,9 @@ static imd_status check(imd_layout *L, const parse_ctx *ctx, imd_err *err)
 imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err)
 {
     memset(layout, 0, sizeof *layout);
-    parse_ctx ctx = {.layout = layout, .path = path, .err = err};
-    imd_status s = imd_ini_parse(path, "layout", handle, &ctx, &ctx.line, err);
-    return s ? s : check(layout, &ctx, err);
+    parse_ctx ctx = {.layout = layout};
+    imd_status s = imd_ini_read(path, "layout", layout_keys, L_N, value_of, &ctx, err);
+    return s ? s : check(layout, &ctx, path, err);
 }
 
 int imd_layout_channel(const imd_layout *layout, const char *name)

@@ -1,6 +1,6 @@
 #include "imd_synth.h"
 
-#include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,89 +14,87 @@
 /* the layout's names of the channels that carry the kin channels' inputs */
 static const char *const short_name[IMD_KIN_NCH] = {"p", "q", "r", "ax", "ay", "az", "dp"};
 
-typedef struct ctx {
-    imd_synth_config *c;
-    const char *path;
-    long line;
-    imd_err *err;
-    int failed;
-} ctx;
+/* synth's keys (docs/synth.md): the motion's numbers as they are stored (angles to rad), then
+ * per kin channel a bias and a noise named after its column, and a noise at the converter
+ * named after its layout channel (in mV, stored in V). */
+enum { Y_TITLE, Y_SEED, Y_FAULTS, Y_DP_ZERO, Y_MOTION, Y_NMOTION = 14, Y_BIAS = Y_MOTION + Y_NMOTION,
+       Y_NOISE = Y_BIAS + IMD_KIN_NCH, Y_ADC = Y_NOISE + IMD_KIN_NCH,
+       Y_N = Y_ADC + IMD_KIN_NCH };
 
-static int handle(void *user, const char *section, const char *name, const char *value)
+#define ANY 1, -DBL_MAX, DBL_MAX
+static const imd_ini_key synth_keys[Y_BIAS] = {
+    [Y_TITLE] = {"synth", "title", 0, 0, 0, 0},
+    [Y_SEED] = {"synth", "seed", 0, 1, 0, 4294967295.0},
+    [Y_FAULTS] = {"faults", "count", 0, 1, 0, 1e6},
+    [Y_DP_ZERO] = {"sensors", "dp_zero_V", 0, ANY},
+    [Y_MOTION + 0] = {"motion", "phi_mean_deg", 0, ANY},
+    [Y_MOTION + 1] = {"motion", "phi_amp_deg", 0, ANY},
+    [Y_MOTION + 2] = {"motion", "phi_hz", 0, ANY},
+    [Y_MOTION + 3] = {"motion", "phi_phase_deg", 0, ANY},
+    [Y_MOTION + 4] = {"motion", "theta_mean_deg", 0, ANY},
+    [Y_MOTION + 5] = {"motion", "theta_amp_deg", 0, ANY},
+    [Y_MOTION + 6] = {"motion", "theta_hz", 0, ANY},
+    [Y_MOTION + 7] = {"motion", "theta_phase_deg", 0, ANY},
+    [Y_MOTION + 8] = {"motion", "psi_rate_deg_s", 0, ANY},
+    [Y_MOTION + 9] = {"motion", "suspension_above_O_m", 0, ANY},
+    [Y_MOTION + 10] = {"motion", "drift_X_m_s", 0, ANY},
+    [Y_MOTION + 11] = {"motion", "drift_Y_m_s", 0, ANY},
+    [Y_MOTION + 12] = {"motion", "descent_m_s", 0, ANY},
+    [Y_MOTION + 13] = {"motion", "descent_tau_s", 0, ANY},
+};
+#undef ANY
+
+static imd_status synth_value(imd_ini *ini, int key, const char *value, const double *v,
+                              void *user)
 {
-    ctx *x = user;
-    imd_synth_config *c = x->c;
-    if (x->failed)
-        return 0;
-    if (strcmp(section, "synth") == 0 && strcmp(name, "title") == 0) {
-        snprintf(c->title, sizeof c->title, "%s", value);
-        return 1;
-    }
-    const double deg = M_PI / 180;
+    imd_synth_config *c = user;
     imd_motion *m = &c->motion;
-    struct { const char *s, *n; double *p; double scale; } keys[] = {
-        {"motion", "phi_mean_deg", &m->phi_mean, deg}, {"motion", "phi_amp_deg", &m->phi_amp, deg},
-        {"motion", "phi_hz", &m->phi_hz, 1}, {"motion", "phi_phase_deg", &m->phi_phase, deg},
-        {"motion", "theta_mean_deg", &m->theta_mean, deg},
-        {"motion", "theta_amp_deg", &m->theta_amp, deg}, {"motion", "theta_hz", &m->theta_hz, 1},
-        {"motion", "theta_phase_deg", &m->theta_phase, deg},
-        {"motion", "psi_rate_deg_s", &m->psi_rate, deg},
-        {"motion", "suspension_above_O_m", &m->z0, 1}, {"motion", "drift_X_m_s", &m->drift_X, 1},
-        {"motion", "drift_Y_m_s", &m->drift_Y, 1}, {"motion", "descent_m_s", &m->descent, 1},
-        {"motion", "descent_tau_s", &m->descent_tau, 1},
-        {"sensors", "dp_zero_V", &c->dp_zero_V, 1}};
-    /* which key: a number to store, or the seed or the fault count */
-    double *target = NULL, scale = 1;
-    int kind = 0; /* 1 seed, 2 faults, 3 a noise (not negative) */
-    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
-        if (strcmp(section, keys[i].s) == 0 && strcmp(name, keys[i].n) == 0)
-            target = keys[i].p, scale = keys[i].scale;
-    for (int k = 0; !target && k < IMD_KIN_NCH; k++) {
-        char b[40], n[40], a[40];
-        snprintf(b, sizeof b, "bias_%s", imd_kin_channel[k]);
-        snprintf(n, sizeof n, "noise_%s", imd_kin_channel[k]);
-        snprintf(a, sizeof a, "adc_noise_%s_mV", short_name[k]);
-        if (strcmp(section, "sensors") == 0 && strcmp(name, b) == 0)
-            target = &c->bias[k];
-        else if (strcmp(section, "sensors") == 0 && strcmp(name, n) == 0)
-            target = &c->noise[k], kind = 3;
-        else if (strcmp(section, "sensors") == 0 && strcmp(name, a) == 0)
-            target = &c->adc_noise_V[k], scale = 1e-3, kind = 3;
-    }
-    if (!target && strcmp(section, "synth") == 0 && strcmp(name, "seed") == 0)
-        kind = 1;
-    if (!target && strcmp(section, "faults") == 0 && strcmp(name, "count") == 0)
-        kind = 2;
-    if (!target && !kind) {
-        imd_err_set(x->err, IMD_EINPUT, x->path, x->line, "[%s] %s: unknown key", section, name);
-        x->failed = 1;
-        return 0;
-    }
-    char *end;
-    errno = 0;
-    double v = strtod(value, &end);
-    if (end == value || *end || errno || !isfinite(v) || (kind && v < 0) ||
-        (kind == 2 && v > 1e6)) {
-        imd_err_set(x->err, IMD_EINPUT, x->path, x->line,
-                    "[%s] %s: '%s' is not a number in range", section, name, value);
-        x->failed = 1;
-        return 0;
-    }
-    if (target)
-        *target = v * scale;
-    else if (kind == 1)
-        c->seed = (unsigned long)v;
+    const double deg = M_PI / 180;
+    /* where each [motion] key goes, and its scale */
+    struct { double *p; double scale; } motion[Y_NMOTION] = {
+        {&m->phi_mean, deg}, {&m->phi_amp, deg}, {&m->phi_hz, 1}, {&m->phi_phase, deg},
+        {&m->theta_mean, deg}, {&m->theta_amp, deg}, {&m->theta_hz, 1}, {&m->theta_phase, deg},
+        {&m->psi_rate, deg}, {&m->z0, 1}, {&m->drift_X, 1}, {&m->drift_Y, 1},
+        {&m->descent, 1}, {&m->descent_tau, 1}};
+    if (key == Y_TITLE)
+        snprintf(c->title, sizeof c->title, "%s", value);
+    else if ((key == Y_SEED || key == Y_FAULTS) && v[0] != floor(v[0]))
+        return imd_ini_fail(ini, "[%s] %s: '%s' is not a whole number", ini->section, ini->name,
+                            value);
+    else if (key == Y_SEED)
+        c->seed = (unsigned long)v[0];
+    else if (key == Y_FAULTS)
+        c->faults = (int)v[0];
+    else if (key == Y_DP_ZERO)
+        c->dp_zero_V = v[0];
+    else if (key < Y_BIAS)
+        *motion[key - Y_MOTION].p = v[0] * motion[key - Y_MOTION].scale;
+    else if (key < Y_NOISE)
+        c->bias[key - Y_BIAS] = v[0];
+    else if (key < Y_ADC)
+        c->noise[key - Y_NOISE] = v[0];
     else
-        c->faults = (int)v;
-    return 1;
+        c->adc_noise_V[key - Y_ADC] = v[0] * 1e-3;
+    return IMD_OK;
 }
 
 imd_status imd_synth_config_read(imd_synth_config *c, const char *path, imd_err *err)
 {
     memset(c, 0, sizeof *c);
     c->motion.descent_tau = 1;
-    ctx x = {c, path, 0, err, 0};
-    imd_status s = imd_ini_parse(path, "synthetic drop configuration", handle, &x, &x.line, err);
+    imd_ini_key keys[Y_N];
+    char names[3][IMD_KIN_NCH][40];
+    memcpy(keys, synth_keys, sizeof synth_keys);
+    for (int k = 0; k < IMD_KIN_NCH; k++) {
+        snprintf(names[0][k], sizeof names[0][k], "bias_%s", imd_kin_channel[k]);
+        snprintf(names[1][k], sizeof names[1][k], "noise_%s", imd_kin_channel[k]);
+        snprintf(names[2][k], sizeof names[2][k], "adc_noise_%s_mV", short_name[k]);
+        keys[Y_BIAS + k] = (imd_ini_key){"sensors", names[0][k], 0, 1, -DBL_MAX, DBL_MAX};
+        keys[Y_NOISE + k] = (imd_ini_key){"sensors", names[1][k], 0, 1, 0, DBL_MAX};
+        keys[Y_ADC + k] = (imd_ini_key){"sensors", names[2][k], 0, 1, 0, DBL_MAX};
+    }
+    imd_status s =
+        imd_ini_read(path, "synthetic drop configuration", keys, Y_N, synth_value, c, err);
     if (s)
         return s;
     if (!(c->motion.descent_tau > 0))

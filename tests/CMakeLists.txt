@@ -104,7 +104,7 @@ imd_cli(calib_no_column 3 --one-line --stderr "no column 'spare_code'" -- sh -c 
 imd_cli(calib_bad_code 3 --one-line --stderr "(standard input):7: column 'ax_code': '2548.5' is not a code 0-4095" -- sh -c "sed 's/^0.1,1,1548,2548,/0.1,1,1548,2548.5,/' tests/data/codes-edge.csv | calib ${TINYSETS}")
 imd_cli(calib_bad_flags 3 --one-line --stderr "flags: 'oops': not CHANNEL:LETTERS" -- sh -c "sed 's/,p:F$/,oops/' tests/data/codes-edge.csv | calib ${TINYSETS}")
 imd_cli(calib_no_sensor 3 --one-line --stderr "no [channel q]" -- sh -c "decode -q drops/demo/demo.lst | calib ${TINYSETS}")
-imd_cli(calib_bad_set 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown section or key" -- calib --set tests/data/bad-layout.ini tests/data/codes-edge.csv)
+imd_cli(calib_bad_set 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- calib --set tests/data/bad-layout.ini tests/data/codes-edge.csv)
 imd_cli(calib_missing_set 4 --one-line --stderr "cannot open calibration set" -- calib --set tests/data/nonexistent.ini tests/data/codes-edge.csv)
 imd_cli(calib_both_zeros 2 --one-line --stderr "not both" -- calib --dp-zero 0 --dp-zero-from x tests/data/codes-edge.csv)
 imd_cli(calib_empty 3 --one-line --stderr "no header row" -- calib ${TINYSET})

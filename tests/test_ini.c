@@ -148,8 +148,92 @@ static void test_io(void)
     CHECK_INT(imd_ini_parse("/nonexistent/x.ini", "test file", handler, &g, &line, NULL), IMD_EIO);
 }
 
+/* ---- key tables ---- */
+
+enum { T_NAME, T_RATE, T_POS, T_COLUMN, T_N };
+static const imd_ini_key table[T_N] = {
+    [T_NAME] = {"a", "name", 0, 0, 0, 0},
+    [T_RATE] = {"a", "rate_hz", IMD_INI_REQUIRED | IMD_INI_ABOVE_LO, 1, 0, 100},
+    [T_POS] = {"a", "pos_m", 0, 3, -10, 10},
+    [T_COLUMN] = {"channel *", "column", 0, 0, 0, 0},
+};
+
+typedef struct values {
+    double rate, pos[3];
+    char name[32], column[32];
+    int calls, rate_given_first;
+} values;
+
+static imd_status value_fn(imd_ini *ini, int key, const char *value, const double *v, void *user)
+{
+    values *x = user;
+    x->calls++;
+    if (key == T_NAME) {
+        if (strcmp(value, "bad") == 0)
+            return imd_ini_bad(ini, "not a good name");
+        snprintf(x->name, sizeof x->name, "%s", value);
+        x->rate_given_first = imd_ini_given(ini, T_RATE);
+    } else if (key == T_RATE) {
+        x->rate = v[0];
+    } else if (key == T_POS) {
+        memcpy(x->pos, v, sizeof x->pos);
+    } else {
+        snprintf(x->column, sizeof x->column, "%s/%s", ini->section, value);
+    }
+    return IMD_OK;
+}
+
+static imd_status read_table(const char *text, values *x, imd_err *err)
+{
+    memset(x, 0, sizeof *x);
+    memset(err, 0, sizeof *err);
+    return imd_ini_read(imd_test_file("imd_test_ini.ini", text), "test file", table, T_N, value_fn,
+                        x, err);
+}
+
+static void table_refuses(const char *text, long line, const char *cause)
+{
+    values x;
+    imd_err err;
+    CHECK_INT(read_table(text, &x, &err), IMD_EINPUT);
+    CHECK_INT(err.line, line);
+    if (!strstr(err.msg, cause))
+        fprintf(stderr, "  message was: '%s', want '%s'\n", err.msg, cause);
+    CHECK(strstr(err.msg, cause) != NULL);
+}
+
+static void test_table(void)
+{
+    values x;
+    imd_err err;
+    CHECK_INT(read_table("[a]\nrate_hz = 10\nname = n\npos_m = 1 -2 3.5\n[channel p]\ncolumn = p_V\n",
+                         &x, &err), IMD_OK);
+    CHECK_NEAR(x.rate, 10, 0);
+    CHECK_NEAR(x.pos[0] + x.pos[1] + x.pos[2], 2.5, 0);
+    CHECK_STR(x.name, "n");
+    CHECK_STR(x.column, "channel p/p_V");
+    CHECK_INT(x.rate_given_first, 1);
+    CHECK_INT(x.calls, 4);
+    table_refuses("[a]\nname = n\n", 0, "missing key [a] rate_hz");
+    table_refuses("[a]\nrate_hz = 10\nspeed = 3\n", 3, "[a] speed: unknown key");
+    table_refuses("[b]\nrate_hz = 10\n", 2, "[b] rate_hz: unknown key");
+    table_refuses("[a]\nrate_hz = 0\n", 2, "[a] rate_hz: '0' is out of range (0, 100]");
+    table_refuses("[a]\nrate_hz = 100.5\n", 2, "'100.5' is out of range (0, 100]");
+    table_refuses("[a]\nrate_hz = 1e999\n", 2, "'1e999' is not a number");
+    table_refuses("[a]\nrate_hz = nan\n", 2, "'nan' is not a number");
+    table_refuses("[a]\nrate_hz = 10 Hz\n", 2, "'10 Hz' is not a number");
+    table_refuses("[a]\nrate_hz = 10\npos_m = 1 2\n", 3, "'1 2' is not 3 numbers");
+    table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 3 4\n", 3, "'1 2 3 4' is not 3 numbers");
+    table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 11\n", 3, "'1 2 11' is out of range [-10, 10]");
+    table_refuses("[a]\nrate_hz = 10\nname = bad\n", 3, "[a] name: not a good name");
+    table_refuses("[channel]\ncolumn = x\n", 2, "[channel] column: unknown key");
+    table_refuses("[channel p]\ncolumn = x\n[channel q]\ncolumn = y\n[channel p]\ncolumn = z\n",
+                  6, "[channel p] column: given twice");
+}
+
 int main(void)
 {
+    test_table();
     test_good();
     test_refused();
     test_handler_fails();

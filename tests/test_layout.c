@@ -60,7 +60,7 @@ static void test_errors(void)
            0, "");
     expect("[memory]\nram = 0x0000-0x13FF\ndata = 0x00E0-0x13FF\n" GOOD_SCAN GOOD_FAULT
            "[extra]\nthing = 1\n",
-           IMD_EINPUT, 15, "unknown key 'extra.thing'");
+           IMD_EINPUT, 15, "[extra] thing: unknown key");
     expect("[memory]\nram = 0x13FF-0x0000\n", IMD_EINPUT, 2, "not an address range");
     expect("[memory]\nram = lots\n", IMD_EINPUT, 2, "not an address range");
     expect(GOOD_MEMORY "[scan]\nrate_hz = -10\n", IMD_EINPUT, 5, "not a positive rate");
@@ -72,7 +72,7 @@ static void test_errors(void)
            "'ax' is not one of the scanned");
     expect(GOOD_MEMORY GOOD_SCAN "[fault]\nthreshold_counts = 0\n", IMD_EINPUT, 10,
            "not a count");
-    expect(GOOD_MEMORY "ram = 0x0-0x1\n" GOOD_SCAN GOOD_FAULT, IMD_EINPUT, 4, "given twice");
+    expect(GOOD_MEMORY "ram = 0x0-0x1\n" GOOD_SCAN GOOD_FAULT, IMD_EINPUT, 4, "[memory] ram: given twice");
     expect(GOOD_MEMORY GOOD_SCAN, IMD_EINPUT, 0, "missing key [fault] region");
     expect("[memory]\nram = 0x0000-0x13FF\ndata = 0x00E0-0x1FFF\n" GOOD_SCAN GOOD_FAULT,
            IMD_EINPUT, 0, "data lies outside ram");
