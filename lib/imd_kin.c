@@ -1,6 +1,5 @@
 #include "imd_kin.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,160 +14,108 @@ const char *const imd_kin_channel[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s
 
 /* ---- configuration ---------------------------------------------------------------------- */
 
+/* The drop configuration's keys (docs/kin.md), each number in a range a drop can have: angles
+ * in degrees, lengths on the axis in metres, the station's air as it can be on the ground. */
+enum { K_NAME, K_RELEASE_ALTITUDE, K_PHI, K_THETA, K_PSI, K_Z0, K_G, K_AX, K_AY, K_AZ, K_DERIVATIVE, K_F1, K_F2,
+       K_RAMP, K_TEMPERATURE, K_PRESSURE, K_SUBSTITUTE, K_CP, K_NOSE, K_REFERENCE, K_STEP, K_IC,
+       K_TOUCHDOWN, K_CALIBRATION_SET, K_BIAS, K_N = K_BIAS + IMD_KIN_NCH };
+
+#define LENGTH 1, -IMD_KIN_LENGTH_MAX, IMD_KIN_LENGTH_MAX
+#define TIME 1, -IMD_KIN_TIME_MAX, IMD_KIN_TIME_MAX
+static const imd_ini_key drop_keys[K_BIAS] = {
+    [K_NAME] = {"drop", "name", 0, 0, 0, 0},
+    [K_RELEASE_ALTITUDE] = {"drop", "release_altitude_ft", IMD_INI_ABOVE_LO, 1, 0, 1e5},
+    [K_PHI] = {"initial", "phi_deg", IMD_INI_REQUIRED, 1, -180, 180},
+    [K_THETA] = {"initial", "theta_deg", IMD_INI_REQUIRED, 1, -IMD_KIN_THETA_MAX_DEG,
+                 IMD_KIN_THETA_MAX_DEG},
+    [K_PSI] = {"initial", "psi_deg", 0, 1, -180, 180},
+    [K_Z0] = {"initial", "suspension_above_O_m", IMD_INI_REQUIRED, LENGTH},
+    [K_G] = {"imu", "g_m_s2", IMD_INI_REQUIRED | IMD_INI_ABOVE_LO, 1, 0, 100},
+    [K_AX] = {"imu", "ax_position_m", 0, 3, -IMD_KIN_LENGTH_MAX, IMD_KIN_LENGTH_MAX},
+    [K_AY] = {"imu", "ay_position_m", 0, 3, -IMD_KIN_LENGTH_MAX, IMD_KIN_LENGTH_MAX},
+    [K_AZ] = {"imu", "az_position_m", 0, 3, -IMD_KIN_LENGTH_MAX, IMD_KIN_LENGTH_MAX},
+    [K_DERIVATIVE] = {"imu", "rate_derivative", 0, 0, 0, 0},
+    [K_F1] = {"pitot", "F1", IMD_INI_REQUIRED | IMD_INI_ABOVE_LO, 1, 0, 10},
+    [K_F2] = {"pitot", "F2", IMD_INI_ABOVE_LO, 1, 0, 10},
+    [K_RAMP] = {"pitot", "F2_ramp_s", 0, 2, -IMD_KIN_TIME_MAX, IMD_KIN_TIME_MAX},
+    [K_TEMPERATURE] = {"pitot", "temperature_C", IMD_INI_REQUIRED, 1, -100, 100},
+    [K_PRESSURE] = {"pitot", "pressure_hPa", IMD_INI_REQUIRED, 1, 100, 1100},
+    [K_SUBSTITUTE] = {"pitot", "substitute_until_s", 0, 0, 0, 0}, /* a time, or "always" */
+    [K_CP] = {"points", "cp_z_m", 0, LENGTH},
+    [K_NOSE] = {"points", "nose_z_m", 0, LENGTH},
+    [K_REFERENCE] = {"points", "reference_z_m", 0, LENGTH},
+    [K_STEP] = {"output", "step_s", 0, 1, IMD_KIN_STEP_MIN, IMD_KIN_STEP_MAX},
+    [K_IC] = {"output", "initial_conditions_s", 0, TIME},
+    [K_TOUCHDOWN] = {"output", "touchdown_s", IMD_INI_ABOVE_LO, 1, 0, IMD_KIN_TIME_MAX},
+    [K_CALIBRATION_SET] = {"bias", "calibration_set", 0, 0, 0, 0},
+};
+#undef LENGTH
+#undef TIME
+
 typedef struct cfg_ctx {
     imd_kin_config *c;
-    const char *path;
-    long line;
-    imd_err *err;
-    int failed;
     double temperature_C, pressure_hPa;
-    unsigned seen;
 } cfg_ctx;
 
-static int bad(cfg_ctx *x, const char *section, const char *name, const char *why)
-{
-    if (!x->failed)
-        imd_err_set(x->err, IMD_EINPUT, x->path, x->line, "[%s] %s: %s", section, name, why);
-    x->failed = 1;
-    return 0;
-}
-
-/* n numbers separated by spaces */
-static int numbers(const char *s, double *out, int n)
-{
-    char *end;
-    for (int i = 0; i < n; i++) {
-        errno = 0;
-        out[i] = strtod(s, &end);
-        if (end == s || errno || !isfinite(out[i]))
-            return -1;
-        s = end;
-    }
-    while (*s == ' ' || *s == '\t')
-        s++;
-    return *s ? -1 : 0;
-}
-
-enum { SEEN_PHI = 1, SEEN_THETA = 2, SEEN_Z0 = 4, SEEN_G = 8, SEEN_T = 16, SEEN_P = 32,
-       SEEN_F1 = 64 };
-
-static int handle(void *user, const char *section, const char *name, const char *value)
+static imd_status drop_value(imd_ini *ini, int key, const char *value, const double *v,
+                             void *user)
 {
     cfg_ctx *x = user;
     imd_kin_config *c = x->c;
-    if (x->failed)
-        return 0;
-    double v[3];
     const double deg = M_PI / 180;
-#define IS(s, n) (strcmp(section, s) == 0 && strcmp(name, n) == 0)
-    if (IS("drop", "name")) {
-        snprintf(c->name, sizeof c->name, "%s", value);
-        return 1;
+    switch (key) {
+    case K_NAME: snprintf(c->name, sizeof c->name, "%s", value); break;
+    case K_RELEASE_ALTITUDE: c->release_altitude = v[0] * 0.3048; break; /* the international foot */
+    case K_PHI: c->phi0 = v[0] * deg; break;
+    case K_THETA: c->theta0 = v[0] * deg; break;
+    case K_PSI: c->psi0 = v[0] * deg; break;
+    case K_Z0: c->z0 = v[0]; break;
+    case K_G: c->g = v[0]; break;
+    case K_AX:
+    case K_AY:
+    case K_AZ: memcpy(c->accel_pos[key - K_AX], v, 3 * sizeof *v); break;
+    case K_DERIVATIVE:
+        if (strcmp(value, "trpls") != 0 && strcmp(value, "spline") != 0)
+            return imd_ini_bad(ini, "not trpls or spline");
+        c->spline_derivative = value[0] == 's';
+        break;
+    case K_F1: c->F1 = v[0]; break;
+    case K_F2: c->F2 = v[0]; break;
+    case K_RAMP:
+        if (!(v[1] >= v[0]))
+            return imd_ini_bad(ini, "the ramp must end after it starts");
+        c->F2_t0 = v[0];
+        c->F2_t1 = v[1];
+        break;
+    case K_TEMPERATURE: x->temperature_C = v[0]; break;
+    case K_PRESSURE: x->pressure_hPa = v[0]; break;
+    case K_SUBSTITUTE: {
+        if (strcmp(value, "always") == 0) {
+            c->t_sub = INFINITY;
+            break;
+        }
+        static const imd_ini_key time = {"pitot", "substitute_until_s", 0, 1, -IMD_KIN_TIME_MAX,
+                                         IMD_KIN_TIME_MAX};
+        return imd_ini_numbers(ini, &time, value, &c->t_sub);
     }
-    if (IS("bias", "calibration_set")) {
+    case K_CP: c->z_cp = v[0]; break;
+    case K_NOSE: c->z_nose = v[0]; break;
+    case K_REFERENCE: c->z_ref = v[0]; break;
+    case K_STEP: c->step = v[0]; break;
+    case K_IC: c->t_ic = v[0]; break;
+    case K_TOUCHDOWN: c->t_touchdown = v[0]; break;
+    case K_CALIBRATION_SET: {
         /* a set's name (calib's [set] name), compared with the stream's #@ calib.set */
         size_t len = strlen(value);
         if (len == 0 || len >= sizeof c->calibration_set ||
             strspn(value, "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") != len)
-            return bad(x, section, name, "not a set name (letters, digits, '.', '_', '-'; 1-63)");
+            return imd_ini_bad(ini, "not a set name (letters, digits, '.', '_', '-'; 1-63)");
         memcpy(c->calibration_set, value, len + 1);
-        return 1;
+        break;
     }
-    if (IS("imu", "rate_derivative")) {
-        if (strcmp(value, "trpls") != 0 && strcmp(value, "spline") != 0)
-            return bad(x, section, name, "not trpls or spline");
-        c->spline_derivative = value[0] == 's';
-        return 1;
+    default: c->bias[key - K_BIAS] = v[0]; break; /* [bias]: one key per channel */
     }
-    if (IS("pitot", "substitute_until_s") && strcmp(value, "always") == 0) {
-        c->t_sub = INFINITY;
-        return 1;
-    }
-    static const struct { const char *section, *name; int n; } keys[] = {
-        {"drop", "release_altitude_ft", 1}, {"initial", "phi_deg", 1},
-        {"initial", "theta_deg", 1}, {"initial", "psi_deg", 1},
-        {"initial", "suspension_above_O_m", 1}, {"imu", "g_m_s2", 1},
-        {"imu", "ax_position_m", 3}, {"imu", "ay_position_m", 3}, {"imu", "az_position_m", 3},
-        {"pitot", "F1", 1}, {"pitot", "F2", 1},
-        {"pitot", "F2_ramp_s", 2}, {"pitot", "temperature_C", 1}, {"pitot", "pressure_hPa", 1},
-        {"pitot", "substitute_until_s", 1}, {"points", "cp_z_m", 1}, {"points", "nose_z_m", 1},
-        {"points", "reference_z_m", 1}, {"output", "step_s", 1},
-        {"output", "initial_conditions_s", 1}, {"output", "touchdown_s", 1}};
-    int n = 0, bias = -1; /* [bias]: one key per channel, named as its column */
-    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
-        if (IS(keys[i].section, keys[i].name))
-            n = keys[i].n;
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        if (IS("bias", imd_kin_channel[k]))
-            bias = k, n = 1;
-    if (!n)
-        return bad(x, section, name, "unknown key");
-    if (numbers(value, v, n) != 0)
-        return bad(x, section, name, n == 1 ? "not a number" : "not the numbers it needs");
-    if (IS("drop", "release_altitude_ft")) {
-        if (!(v[0] > 0))
-            return bad(x, section, name, "not a positive altitude");
-        c->release_altitude = v[0] * 0.3048; /* the international foot */
-    } else if (IS("initial", "phi_deg")) {
-        c->phi0 = v[0] * deg;
-        x->seen |= SEEN_PHI;
-    } else if (IS("initial", "theta_deg")) {
-        c->theta0 = v[0] * deg;
-        x->seen |= SEEN_THETA;
-    } else if (IS("initial", "psi_deg")) {
-        c->psi0 = v[0] * deg;
-    } else if (IS("initial", "suspension_above_O_m")) {
-        c->z0 = v[0];
-        x->seen |= SEEN_Z0;
-    } else if (IS("imu", "g_m_s2")) {
-        if (!(v[0] > 0))
-            return bad(x, section, name, "not a positive gravity");
-        c->g = v[0];
-        x->seen |= SEEN_G;
-    } else if (strcmp(section, "imu") == 0 && strstr(name, "_position_m") &&
-               (name[0] == 'a' && name[1] >= 'x' && name[1] <= 'z' && name[2] == '_')) {
-        memcpy(c->accel_pos[name[1] - 'x'], v, sizeof v);
-    } else if (bias >= 0) {
-        c->bias[bias] = v[0];
-    } else if (IS("pitot", "F1")) {
-        c->F1 = v[0];
-        x->seen |= SEEN_F1;
-    } else if (IS("pitot", "F2")) {
-        c->F2 = v[0];
-    } else if (IS("pitot", "F2_ramp_s")) {
-        if (!(v[1] >= v[0]))
-            return bad(x, section, name, "the ramp must end after it starts");
-        c->F2_t0 = v[0];
-        c->F2_t1 = v[1];
-    } else if (IS("pitot", "temperature_C")) {
-        x->temperature_C = v[0];
-        x->seen |= SEEN_T;
-    } else if (IS("pitot", "pressure_hPa")) {
-        x->pressure_hPa = v[0];
-        x->seen |= SEEN_P;
-    } else if (IS("pitot", "substitute_until_s")) {
-        c->t_sub = v[0];
-    } else if (IS("points", "cp_z_m")) {
-        c->z_cp = v[0];
-    } else if (IS("points", "nose_z_m")) {
-        c->z_nose = v[0];
-    } else if (IS("points", "reference_z_m")) {
-        c->z_ref = v[0];
-    } else if (IS("output", "step_s")) {
-        if (!(v[0] > 0))
-            return bad(x, section, name, "not a positive step");
-        c->step = v[0];
-    } else if (IS("output", "initial_conditions_s")) {
-        c->t_ic = v[0];
-    } else if (IS("output", "touchdown_s")) {
-        if (!(v[0] > 0))
-            return bad(x, section, name, "not a positive time");
-        c->t_touchdown = v[0];
-    } else {
-        return bad(x, section, name, "unknown key");
-    }
-#undef IS
-    return 1;
+    return IMD_OK;
 }
 
 imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err)
@@ -178,23 +125,16 @@ imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err
     c->t_sub = -1;
     c->step = 0.1;
     c->t_ic = 0;
-    cfg_ctx x = {.c = c, .path = path, .err = err};
-    imd_status s = imd_ini_parse(path, "drop configuration", handle, &x, &x.line, err);
+    imd_ini_key keys[K_N];
+    memcpy(keys, drop_keys, sizeof drop_keys);
+    for (int k = 0; k < IMD_KIN_NCH; k++) /* [bias]: named as the channels' columns */
+        keys[K_BIAS + k] = (imd_ini_key){"bias", imd_kin_channel[k], 0, 1, -1e6, 1e6};
+    cfg_ctx x = {.c = c};
+    imd_status s = imd_ini_read(path, "drop configuration", keys, K_N, drop_value, &x, err);
     if (s)
         return s;
-    static const struct { unsigned bit; const char *key; } required[] = {
-        {SEEN_PHI, "[initial] phi_deg"}, {SEEN_THETA, "[initial] theta_deg"},
-        {SEEN_Z0, "[initial] suspension_above_O_m"}, {SEEN_G, "[imu] g_m_s2"},
-        {SEEN_T, "[pitot] temperature_C"}, {SEEN_P, "[pitot] pressure_hPa"},
-        {SEEN_F1, "[pitot] F1"}};
-    for (size_t i = 0; i < sizeof required / sizeof required[0]; i++)
-        if (!(x.seen & required[i].bit))
-            return imd_err_set(err, IMD_EINPUT, path, 0, "missing key %s", required[i].key);
     /* the ideal gas: rho = p / (R T), R of dry air 287.05 J/(kg K) */
-    double T = x.temperature_C + 273.15;
-    if (!(T > 0) || !(x.pressure_hPa > 0))
-        return imd_err_set(err, IMD_EINPUT, path, 0, "[pitot] temperature or pressure impossible");
-    c->rho = x.pressure_hPa * 100 / (287.05 * T);
+    c->rho = x.pressure_hPa * 100 / (287.05 * (x.temperature_C + 273.15));
     return IMD_OK;
 }
 

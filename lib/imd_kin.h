@@ -20,6 +20,13 @@ enum { IMD_KIN_P, IMD_KIN_Q, IMD_KIN_R, IMD_KIN_AX, IMD_KIN_AY, IMD_KIN_AZ, IMD_
 /* The column names of kin's input channels, in the order above (units in the names). */
 extern const char *const imd_kin_channel[IMD_KIN_NCH];
 
+/* The ranges a drop configuration's numbers are held to (docs/kin.md). */
+#define IMD_KIN_STEP_MIN 1e-4       /* s: the output step */
+#define IMD_KIN_STEP_MAX 1e4
+#define IMD_KIN_TIME_MAX 1e9        /* s: times given (the initial conditions', the ramp's) */
+#define IMD_KIN_LENGTH_MAX 1000     /* m: points on the axis, lever arms */
+#define IMD_KIN_THETA_MAX_DEG 89.5  /* theta0: kin stops within 0.5 deg of +-90 (Eqn 2.21) */
+
 /* A drop's reduction configuration (drops/NAME.ini; format in docs/kin.md). */
 typedef struct imd_kin_config {
     char name[96];

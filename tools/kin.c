@@ -162,8 +162,9 @@ int main(int argc, char **argv)
         goto fail;
     }
     if (imd_kin_config_read(&cfg, imd_arg_str(&doc, &args, "drop"), &err) ||
-        imd_arg_double(&doc, &args, "step", 1e-4, 1e4, &cfg.step, &err) ||
-        imd_arg_double(&doc, &args, "ic-time", -1e9, 1e9, &cfg.t_ic, &err))
+        imd_arg_double(&doc, &args, "step", IMD_KIN_STEP_MIN, IMD_KIN_STEP_MAX, &cfg.step, &err) ||
+        imd_arg_double(&doc, &args, "ic-time", -IMD_KIN_TIME_MAX, IMD_KIN_TIME_MAX, &cfg.t_ic,
+                       &err))
         goto fail;
     int no_bias = imd_arg_given(&doc, &args, "no-bias");
     if (no_bias)
