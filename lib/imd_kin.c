@@ -1,6 +1,9 @@
 #include "imd_kin.h"
 
+#include <float.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -229,6 +232,45 @@ oom:
     return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
 }
 
+imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_config *c,
+                                double *rate, imd_err *err)
+{
+    memset(s, 0, sizeof *s);
+    size_t n = t->nrows ? t->nrows : 1;
+    double *times = malloc(n * sizeof *times), *x[IMD_KIN_NCH] = {0};
+    imd_status st = times ? imd_table_times(t, times, rate, err)
+                          : imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    /* the record ends at touchdown: the landing's samples are left out (Sec. 3.8.5) */
+    size_t keep = st ? 0 : c ? imd_kin_until_touchdown(c, times, t->nrows) : t->nrows;
+    for (int k = 0; !st && k < IMD_KIN_NCH; k++) {
+        int col = imd_in_col(&t->in, imd_kin_channel[k]);
+        if (col < 0 && k == IMD_KIN_DP)
+            continue; /* no Pitot channel: no airspeed */
+        if (col < 0) {
+            st = imd_err_set(err, IMD_EINPUT, t->in.name, 0, "no column '%s'", imd_kin_channel[k]);
+            break;
+        }
+        size_t missing = 0;
+        x[k] = malloc(n * sizeof *x[k]);
+        st = x[k] ? imd_table_numbers(t, (size_t)col, x[k], &missing, err)
+                  : imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        for (size_t r = 0; !st && missing && r < keep; r++)
+            if (isnan(x[k][r]))
+                st = imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
+                                 "column '%s' is missing at t = %g s: kin needs every sample "
+                                 "(fftspec --fill linear bridges gaps)",
+                                 imd_kin_channel[k], times[r]);
+    }
+    if (!st)
+        st = imd_kin_signals_init(s, keep, times, x, err);
+    if (!st)
+        imd_table_drop_cells(t);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(x[k]);
+    free(times);
+    return st;
+}
+
 static double sample(imd_kin_signals *s, int k, double t)
 {
     const double *y = k < IMD_KIN_NCH ? s->x[k] : s->rate_dot[k - IMD_KIN_NCH];
@@ -401,17 +443,135 @@ static void fill_state(const run_ctx *x, double t, const double y[], imd_kin_sta
     s->delta = atan2(s->omega_I[1], s->omega_I[0]);            /* 2.33 */
 }
 
+/* ---- the output times ------------------------------------------------------------------ */
+
+/* x as mantissa * 10^exp when its shortest round-trip decimal (imd_format_double) has at
+ * most 15 digits; -1 otherwise. */
+static int decimal_of(double x, long long *mantissa, int *exp10)
+{
+    char buf[40];
+    imd_format_double(buf, sizeof buf, x);
+    long long m = 0;
+    int digits = 0, e = 0, neg = 0;
+    const char *p = buf;
+    if (*p == '-')
+        neg = 1, p++;
+    for (int frac = 0; *p && *p != 'e'; p++) {
+        if (*p == '.') {
+            frac = 1;
+            continue;
+        }
+        if (digits || *p != '0')
+            digits++;
+        if (digits > 15)
+            return -1;
+        m = m * 10 + (*p - '0');
+        e -= frac;
+    }
+    if (*p == 'e')
+        e += atoi(p + 1);
+    *mantissa = neg ? -m : m;
+    *exp10 = e;
+    return 0;
+}
+
+imd_status imd_kin_grid_make(const imd_kin_config *c, const imd_kin_signals *sig,
+                             imd_kin_grid *g, imd_err *err)
+{
+    memset(g, 0, sizeof *g);
+    double t0 = sig->t[0], last = sig->t[sig->n - 1], t_end = last - 0.2; /* as the seed (3.8.5) */
+    double slack = 1e-9 * c->step; /* for times that are decimals off by a rounding */
+    if (!(t_end >= t0 - slack))
+        return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                           "the record is %g s long: kin's output ends 0.2 s before the last "
+                           "sample (Sec. 3.8.5), so it needs 0.2 s or more", last - t0);
+    if (c->step > last - t0 + slack)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "the output step %g s is longer than the record (%g s)", c->step,
+                           last - t0);
+    double rows = floor((t_end - t0) / c->step + 1e-9) + 1;
+    if (!(rows <= IMD_KIN_ROWS_MAX))
+        return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                           "%g s every %g s would be %.3g output rows: more than %d", t_end - t0,
+                           c->step, rows, IMD_KIN_ROWS_MAX);
+    if (!(c->step >= 1e3 * DBL_EPSILON * fmax(fabs(t0), fabs(last))))
+        return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                           "times near %g s cannot be told apart by the output step %g s", last,
+                           c->step);
+    g->t0 = t0, g->step = c->step, g->n = rows > 1 ? (size_t)rows : 1;
+    long long m0, ms;
+    int e0, es;
+    if (decimal_of(t0, &m0, &e0) == 0 && decimal_of(c->step, &ms, &es) == 0) {
+        int e = e0 < es ? e0 : es; /* both as integers of 10^e */
+        const double limit = 9007199254740992.0; /* 2^53: every integer below is a double */
+        double a = (double)m0 * pow(10, e0 - e), b = (double)ms * pow(10, es - e);
+        if (e >= -22 && e <= 22 && fabs(a) + (double)(g->n - 1) * fabs(b) < limit) {
+            g->first = (long long)a, g->per_step = (long long)b;
+            g->scale = pow(10, abs(e)); /* exact: 10^22 is the last power of ten a double holds */
+            g->decimal = e < 0 ? -1 : 1;
+        }
+    }
+    g->t_end = imd_kin_grid_time(g, g->n - 1);
+    return IMD_OK;
+}
+
+double imd_kin_grid_time(const imd_kin_grid *g, size_t k)
+{
+    if (!g->decimal)
+        return g->t0 + (double)k * g->step;
+    /* one rounding: the exact integer divided by an exact power of ten (or multiplied) */
+    double whole = (double)(g->first + (long long)k * g->per_step);
+    return g->decimal < 0 ? whole / g->scale : whole * g->scale;
+}
+
+imd_status imd_kin_ic_row(const imd_kin_config *c, const imd_kin_grid *g, size_t *k, imd_err *err)
+{
+    double at = (c->t_ic - g->t0) / g->step, slack = 1e-6;
+    if (at < -slack)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "the initial-conditions time %g s lies before the output's start (%g s)",
+                           c->t_ic, g->t0);
+    if (at > (double)(g->n - 1) + slack)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "the initial-conditions time %g s lies past the output's end (%g s)",
+                           c->t_ic, g->t_end);
+    double row = floor(at + 0.5);
+    if (fabs(at - row) > slack)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "the initial-conditions time %g s is not an output time (%g s every "
+                           "%g s)", c->t_ic, g->t0, g->step);
+    *k = (size_t)row;
+    return IMD_OK;
+}
+
+/* The work the driver may do between t and target: 1000 steps per input sample in the span
+ * and 2000 more (the demo drop takes at most 150 in an output step, most in the first). */
+static unsigned long bound_work(gsl_odeiv2_driver *d, const imd_kin_signals *sig, double t,
+                                double target)
+{
+    double dt = (sig->t[sig->n - 1] - sig->t[0]) / (double)(sig->n - 1);
+    unsigned long nmax = (unsigned long)(1000 * (2 + ceil((target - t) / dt)));
+    gsl_odeiv2_driver_set_nmax(d, nmax);
+    return nmax;
+}
+
 imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_sink sink,
                        void *user, imd_kin_result *res, imd_err *err)
 {
     memset(res, 0, sizeof *res);
+    imd_kin_grid g;
+    imd_status status = imd_kin_grid_make(c, sig, &g, err);
+    if (status)
+        return status;
+    size_t k_ic;
+    int want_ic = imd_kin_ic_row(c, &g, &k_ic, NULL) == IMD_OK;
     run_ctx x = {c, sig};
     gsl_odeiv2_system sys = {rhs, NULL, 9, &x};
     gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_msadams,
                                                          c->step / 10, 1e-10, 1e-10);
     if (!d)
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
-    double t0 = sig->t[0], t_end = sig->t[sig->n - 1] - 0.2; /* as the seed (3.8.5) */
+    double t0 = g.t0;
     /* initial state: the Euler angles from film; V_O(0) = w(0) x (0, 0, z0), the
      * pendulum about a suspension point z0 above O (C2.8; docs/kin.md) */
     inputs in;
@@ -421,18 +581,16 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
     imd_kin_lio(c->phi0, c->theta0, c->psi0, L);
     for (int i = 0; i < 3; i++) /* P starts where the body puts it: I is at O */
         y[6 + i] = L[i][2] * c->z_ref;
-    imd_status status = IMD_OK;
     double t = t0;
-    long k = 0;
-    for (;;) {
-        double target = t0 + (double)k * c->step;
-        if (target > t_end + 1e-9)
-            break;
+    unsigned long nmax = 0;
+    for (size_t k = 0; k < g.n; k++) {
+        double target = imd_kin_grid_time(&g, k);
         if (target > t) {
             int rc = GSL_SUCCESS;
             if (c->t_sub > t && c->t_sub <= target) {
                 /* the substitution ends inside this step: stop there, so that the
                  * integration goes on from w_N at t_sub itself */
+                nmax = bound_work(d, sig, t, c->t_sub);
                 rc = gsl_odeiv2_driver_apply(d, &t, c->t_sub, y);
                 read_inputs(&x, t, &in);
                 if (rc == GSL_SUCCESS && in.have_wN) {
@@ -440,8 +598,10 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
                     gsl_odeiv2_driver_reset(d);
                 }
             }
-            if (rc == GSL_SUCCESS && t < target)
+            if (rc == GSL_SUCCESS && t < target) {
+                nmax = bound_work(d, sig, t, target);
                 rc = gsl_odeiv2_driver_apply(d, &t, target, y);
+            }
             if (rc == GSL_SUCCESS && substituting(c, t)) {
                 /* w_O is w_N here: the state takes it at every output step, so
                  * that the integration goes on from it after t_sub */
@@ -454,6 +614,14 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
             if (rc == GSL_EBADFUNC || fabs(cos(y[1])) < sin(0.5 * M_PI / 180)) {
                 res->stopped_theta = 1;
                 res->theta_stop = y[1];
+                break;
+            }
+            if (rc == GSL_EMAXITER) {
+                status = imd_err_set(err, IMD_EINPUT, NULL, 0,
+                                     "the integration cannot follow the signals at t = %g s: "
+                                     "more than %lu steps before t = %g s (a sample far out of "
+                                     "its range?)",
+                                     t, nmax, target);
                 break;
             }
             if (rc != GSL_SUCCESS) {
@@ -471,7 +639,7 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
         imd_kin_state s;
         fill_state(&x, target, y, &s);
         res->no_airspeed += s.no_airspeed;
-        if (!res->have_ic && target >= c->t_ic - 1e-9) {
+        if (want_ic && k == k_ic) {
             res->ic = s;
             res->have_ic = 1;
         }
@@ -480,7 +648,6 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
             status = imd_err_set(err, IMD_EIO, NULL, 0, "write failed");
             break;
         }
-        k++;
     }
     gsl_odeiv2_driver_free(d);
     return status;

@@ -13,6 +13,7 @@
 #include <gsl/gsl_interp.h>
 
 #include "imd_err.h"
+#include "imd_table.h"
 
 enum { IMD_KIN_P, IMD_KIN_Q, IMD_KIN_R, IMD_KIN_AX, IMD_KIN_AY, IMD_KIN_AZ, IMD_KIN_DP,
        IMD_KIN_NCH };
@@ -69,6 +70,16 @@ typedef struct imd_kin_signals {
  * Sec. 4.3: "179.3 m at 0.2 s before impact").  All n when no touchdown is given. */
 size_t imd_kin_until_touchdown(const imd_kin_config *c, const double *t, size_t n);
 
+/* kin's inputs from a stream read whole: t_s uniform (imd_table_times, *rate
+ * the sample rate), the six channels of imd_kin_channel with every sample and
+ * dp_mmH2O when there (no Pitot channel: no airspeed), up to c's touchdown
+ * (imd_kin_until_touchdown; c may be NULL: every sample).  IMD_EINPUT names a
+ * missing column, or the line and time of a missing sample.  The table's
+ * cells are dropped after (its header and metadata stay); s->n is the samples
+ * kept. */
+imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_config *c,
+                                double *rate, imd_err *err);
+
 /* Take the n samples (times strictly increasing); copies them. */
 imd_status imd_kin_signals_init(imd_kin_signals *s, size_t n, const double *t,
                                 double *const x[IMD_KIN_NCH], imd_err *err);
@@ -108,8 +119,37 @@ typedef struct imd_kin_result {
     int have_ic;
 } imd_kin_result;
 
-/* Integrate (GSL odeiv2 msadams through the driver) from the first sample to
- * 0.2 s before the last, calling sink at every output step. */
+/* The output times t_k = t0 + k step, k = 0 .. n - 1, from the first sample
+ * to 0.2 s before the last (as the seed, 3.8.5).  When t0 and the step are
+ * decimals of at most 15 digits, t_k is the double nearest the exact decimal
+ * (0.1 s gives 0.3, never 0.30000000000000004), as decode's times are. */
+#define IMD_KIN_ROWS_MAX 1000000 /* output rows at most (docs/kin.md) */
+typedef struct imd_kin_grid {
+    double t0, step, t_end; /* s: the first and last output times */
+    size_t n;
+    long long first, per_step; /* decimal: t_k = (first + k per_step) 10^(+-e) */
+    double scale;              /* 10^e */
+    int decimal;               /* -1: divide by scale, 1: multiply, 0: t0 + k step */
+} imd_kin_grid;
+
+/* The grid of cfg->step over the samples.  Refused: a record shorter than
+ * 0.2 s (IMD_EINPUT), a step longer than the record (IMD_EUSAGE), more than
+ * IMD_KIN_ROWS_MAX rows, or times too large to be told apart a step
+ * (IMD_EINPUT). */
+imd_status imd_kin_grid_make(const imd_kin_config *cfg, const imd_kin_signals *sig,
+                             imd_kin_grid *g, imd_err *err);
+double imd_kin_grid_time(const imd_kin_grid *g, size_t k);
+
+/* The output row of cfg->t_ic: IMD_EUSAGE when it lies before the first, after
+ * the last, or between two output times. */
+imd_status imd_kin_ic_row(const imd_kin_config *cfg, const imd_kin_grid *g, size_t *k,
+                          imd_err *err);
+
+/* Integrate (GSL odeiv2 msadams through the driver) over imd_kin_grid_make's
+ * times, calling sink at every output step.  The driver may take at most
+ * 1000 steps per input sample (and 2000 more) in one output step: a signal it
+ * cannot follow (one sample of 1e8 rad/s) stops it with IMD_EINPUT and the
+ * time, instead of running for minutes. */
 imd_status imd_kin_run(const imd_kin_config *cfg, imd_kin_signals *sig, imd_kin_sink sink,
                        void *user, imd_kin_result *res, imd_err *err);
 

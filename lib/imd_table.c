@@ -1,6 +1,7 @@
 #include "imd_table.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -123,8 +124,10 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
         }
     }
     double step = (times[t->nrows - 1] - times[0]) / (double)(t->nrows - 1);
+    /* a millionth of a step, and the rounding of decimal times far from 0 (1e9 + 0.1 k) */
+    double tol = 1e-6 * step + 4 * DBL_EPSILON * fmax(fabs(times[0]), fabs(times[t->nrows - 1]));
     for (size_t r = 0; r < t->nrows; r++)
-        if (fabs(times[r] - (times[0] + (double)r * step)) > 1e-6 * step) {
+        if (fabs(times[r] - (times[0] + (double)r * step)) > tol) {
             imd_format_double(a, sizeof a, times[r]);
             imd_format_double(b, sizeof b, step);
             return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],

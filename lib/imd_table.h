@@ -34,7 +34,8 @@ imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t
                              imd_err *err);
 
 /* The time column t_s: present, every cell a number, strictly increasing,
- * uniformly spaced to within 1e-6 of a step.  *rate is 1 / step (or the
+ * uniformly spaced to within 1e-6 of a step (and the rounding of decimal
+ * times far from 0: 1e9 + 0.1 k s).  *rate is 1 / step (or the
  * stream's "#@ rate_hz" when it agrees). */
 imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_err *err);
 

@@ -102,18 +102,10 @@ int main(void)
     /* kin */
     imd_table t;
     CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
-    double *times = malloc(t.nrows * sizeof *times), rate, *x[IMD_KIN_NCH];
-    imd_table_times(&t, times, &rate, &err);
-    static const char *const cols[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
-                                                  "ay_m_s2", "az_m_s2", "dp_mmH2O"};
-    for (int k = 0; k < IMD_KIN_NCH; k++) {
-        size_t missing;
-        x[k] = malloc(t.nrows * sizeof **x);
-        imd_table_numbers(&t, (size_t)imd_in_col(&t.in, cols[k]), x[k], &missing, &err);
-        CHECK_INT(missing, 0);
-    }
+    double rate;
     imd_kin_signals sig;
-    CHECK_INT(imd_kin_signals_init(&sig, t.nrows, times, x, &err), IMD_OK);
+    CHECK_INT(imd_kin_signals_load(&sig, &t, NULL, &rate, &err), IMD_OK); /* every sample there */
+    CHECK_NEAR(rate, 10, 0);
     imd_kin_config c;
     memset(&c, 0, sizeof c);
     double e0[3], ed[3];
@@ -175,9 +167,6 @@ int main(void)
     CHECK(worst_e <= angle_bound);
     CHECK(worst_v <= velocity_bound);
     imd_kin_signals_free(&sig);
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        free(x[k]);
-    free(times);
     imd_table_free(&t);
     free(codes);
     free(ram);

@@ -7,6 +7,7 @@
 
 #include "imd_kin.h"
 #include "imd_motion.h"
+#include "imd_stream.h"
 #include "imd_test.h"
 
 enum { MAXROWS = 1000 };
@@ -313,9 +314,144 @@ static void test_theta_ninety(void)
         free(x[k]);
 }
 
+/* L_IO of Eqn 2.23 against matrices worked by hand, not through the function under test (the
+ * reference model of the cases above calls imd_kin_lio too, so an error in it would cancel). */
+static void check_matrix(const char *name, double phi, double theta, double psi,
+                         const double want[3][3])
+{
+    double L[3][3];
+    const double deg = M_PI / 180;
+    imd_kin_lio(phi * deg, theta * deg, psi * deg, L);
+    int bad = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            if (fabs(L[i][j] - want[i][j]) > 1e-15)
+                bad++;
+    if (bad)
+        fprintf(stderr, "L_IO(%s): %d elements differ from the hand-worked matrix\n", name, bad);
+    CHECK_INT(bad, 0);
+}
+
+static void test_lio_known(void)
+{
+    const double r2 = sqrt(2), r3 = sqrt(3), r6 = sqrt(6);
+    const double identity[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    /* psi = 90 deg: the body x axis along inertial Y, body y along -X */
+    const double yaw[3][3] = {{0, -1, 0}, {1, 0, 0}, {0, 0, 1}};
+    /* theta = 90 deg: the body x axis up (-Z, with Z down), body z along X */
+    const double pitch[3][3] = {{0, 0, 1}, {0, 1, 0}, {-1, 0, 0}};
+    /* phi = 90 deg: the body y axis down (Z), body z along -Y */
+    const double roll[3][3] = {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
+    /* phi 30, theta 45, psi 60 deg: Rz(60) Ry(45) Rx(30) multiplied out with
+     * sin 30 = 1/2, cos 30 = sin 60 = r3/2, sin 45 = cos 45 = r2/2, cos 60 = 1/2 */
+    const double general[3][3] = {
+        {r2 / 4, r2 / 8 - 0.75, r6 / 8 + r3 / 4},
+        {r6 / 4, r6 / 8 + r3 / 4, 3 * r2 / 8 - 0.25},
+        {-r2 / 2, r2 / 4, r6 / 4}};
+    check_matrix("0, 0, 0", 0, 0, 0, identity);
+    check_matrix("0, 0, 90", 0, 0, 90, yaw);
+    check_matrix("0, 90, 0", 0, 90, 0, pitch);
+    check_matrix("90, 0, 0", 90, 0, 0, roll);
+    check_matrix("30, 45, 60", 30, 45, 60, general);
+    /* -30, 45, 60: only the terms odd in sin phi change sign */
+    const double mirrored[3][3] = {
+        {r2 / 4, -r2 / 8 - 0.75, r6 / 8 - r3 / 4},
+        {r6 / 4, -r6 / 8 + r3 / 4, 3 * r2 / 8 + 0.25},
+        {-r2 / 2, -r2 / 4, r6 / 4}};
+    check_matrix("-30, 45, 60", -30, 45, 60, mirrored);
+}
+
+/* The output times: exact decimals, and the records and steps that give none. */
+static void test_grid(void)
+{
+    enum { N = 408 };
+    double t[N], zero[N], az[N];
+    double *x[IMD_KIN_NCH] = {zero, zero, zero, zero, zero, az, NULL};
+    for (int i = 0; i < N; i++)
+        t[i] = i / 10.0, zero[i] = 0, az[i] = -9.8125;
+    imd_kin_signals sig;
+    imd_err err = {0};
+    CHECK_INT(imd_kin_signals_init(&sig, N, t, x, &err), IMD_OK);
+    imd_kin_config c;
+    memset(&c, 0, sizeof c);
+    c.step = 0.1;
+    imd_kin_grid g;
+    char text[40];
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_OK);
+    CHECK_INT(g.n, 406); /* 0 to 40.5 s: 0.2 s before the last sample, 40.7 s */
+    CHECK_NEAR(g.t_end, 40.5, 0);
+    int inexact = 0;
+    for (size_t k = 0; k < g.n; k++) {
+        imd_format_double(text, sizeof text, imd_kin_grid_time(&g, k));
+        inexact += strlen(text) > 4;
+    }
+    CHECK_INT(inexact, 0);
+    CHECK(imd_kin_grid_time(&g, 3) == 0.3); /* 0 + 3 * 0.1 is 0.30000000000000004 */
+    size_t k;
+    c.t_ic = 8;
+    CHECK_INT(imd_kin_ic_row(&c, &g, &k, &err), IMD_OK);
+    CHECK_INT(k, 80);
+    c.t_ic = 40.5;
+    CHECK_INT(imd_kin_ic_row(&c, &g, &k, &err), IMD_OK);
+    CHECK_INT(k, 405);
+    c.t_ic = -0.1;
+    CHECK_INT(imd_kin_ic_row(&c, &g, &k, &err), IMD_EUSAGE);
+    CHECK(strstr(err.msg, "before the output's start") != NULL);
+    c.t_ic = 40.6;
+    CHECK_INT(imd_kin_ic_row(&c, &g, &k, &err), IMD_EUSAGE);
+    CHECK(strstr(err.msg, "past the output's end (40.5 s)") != NULL);
+    c.t_ic = 8.05;
+    CHECK_INT(imd_kin_ic_row(&c, &g, &k, &err), IMD_EUSAGE);
+    CHECK(strstr(err.msg, "not an output time") != NULL);
+    c.step = 0.025; /* a step of three decimals */
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_OK);
+    imd_format_double(text, sizeof text, imd_kin_grid_time(&g, 7));
+    CHECK_STR(text, "0.175");
+    c.step = 1.0 / 3; /* no decimal: t0 + k step */
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_OK);
+    CHECK_INT(g.decimal, 0);
+    CHECK_INT(g.n, 122);
+    CHECK(imd_kin_grid_time(&g, 3) == 3 * (1.0 / 3));
+    c.step = 50; /* longer than the record */
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_EUSAGE);
+    CHECK(strstr(err.msg, "longer than the record (40.7 s)") != NULL);
+    c.step = 1e-4; /* 405001 rows: within the limit */
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_OK);
+    CHECK_INT(g.n, 405001);
+    imd_kin_signals_free(&sig);
+
+    /* a record 1e9 s from 0, and one that starts between two steps */
+    for (int i = 0; i < N; i++)
+        t[i] = 1e9 + i / 10.0;
+    CHECK_INT(imd_kin_signals_init(&sig, N, t, x, &err), IMD_OK);
+    c.step = 0.1;
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_OK);
+    imd_format_double(text, sizeof text, imd_kin_grid_time(&g, 3));
+    CHECK_STR(text, "1000000000.3");
+    imd_kin_signals_free(&sig);
+    for (int i = 0; i < N; i++)
+        t[i] = 0.05 + i / 10.0;
+    CHECK_INT(imd_kin_signals_init(&sig, N, t, x, &err), IMD_OK);
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_OK);
+    imd_format_double(text, sizeof text, imd_kin_grid_time(&g, 2));
+    CHECK_STR(text, "0.25");
+    imd_kin_signals_free(&sig);
+
+    /* 0.15 s at 100 Hz: shorter than the 0.2 s kin leaves off the end */
+    for (int i = 0; i < 16; i++)
+        t[i] = i / 100.0;
+    CHECK_INT(imd_kin_signals_init(&sig, 16, t, x, &err), IMD_OK);
+    c.step = 0.01;
+    CHECK_INT(imd_kin_grid_make(&c, &sig, &g, &err), IMD_EINPUT);
+    CHECK(strstr(err.msg, "the record is 0.15 s long") != NULL);
+    imd_kin_signals_free(&sig);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
+    test_lio_known();
+    test_grid();
     test_trpls();
     test_touchdown();
     test_gamma();

@@ -45,7 +45,7 @@ static const imd_tool_doc doc = {
     .exit_status = "0 done (rows where the airspeed was wanted and dp was not positive keep the "
                    "integrated w_O, flagged kin:N)\n"
                    "1 theta reached +-90 deg: the output stops there\n" IMD_EXIT_STATUS_COMMON,
-    .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo.ini",
+    .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo/demo.ini",
     .operand = "stream",
     .see_also = "calib(1), fftspec(1), docs/kin.md",
     .opts = options,
@@ -154,8 +154,10 @@ int main(int argc, char **argv)
     imd_table table = {0};
     imd_kin_signals sig = {0};
     imd_out out = {0};
-    double *cols[IMD_KIN_NCH] = {0}, *times = NULL, rate;
+    double rate;
     imd_kin_result res;
+    imd_kin_grid grid;
+    size_t ic_row;
 
     if (!imd_arg_given(&doc, &args, "drop")) {
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--drop FILE is required");
@@ -169,41 +171,12 @@ int main(int argc, char **argv)
     int no_bias = imd_arg_given(&doc, &args, "no-bias");
     if (no_bias)
         memset(cfg.bias, 0, sizeof cfg.bias);
-    if (imd_table_read(&table, args.noperands ? args.operand[0] : NULL, &err))
+    /* the record: its output times, and the initial conditions' row among them */
+    if (imd_table_read(&table, args.noperands ? args.operand[0] : NULL, &err) ||
+        imd_kin_signals_load(&sig, &table, &cfg, &rate, &err) ||
+        imd_kin_grid_make(&cfg, &sig, &grid, &err) ||
+        (imd_arg_given(&doc, &args, "ic") && imd_kin_ic_row(&cfg, &grid, &ic_row, &err)))
         goto fail;
-    times = malloc((table.nrows ? table.nrows : 1) * sizeof *times);
-    if (!times) {
-        imd_err_set(&err, IMD_ENOMEM, NULL, 0, "out of memory");
-        goto fail;
-    }
-    if (imd_table_times(&table, times, &rate, &err))
-        goto fail;
-    /* the record ends at touchdown: the landing's samples are left out (Sec. 3.8.5) */
-    size_t n_keep = imd_kin_until_touchdown(&cfg, times, table.nrows);
-    for (int k = 0; k < IMD_KIN_NCH; k++) {
-        int c = imd_in_col(&table.in, imd_kin_channel[k]);
-        if (c < 0 && k == IMD_KIN_DP)
-            continue; /* no Pitot channel: no airspeed */
-        if (c < 0) {
-            imd_err_set(&err, IMD_EINPUT, table.in.name, 0, "no column '%s'", imd_kin_channel[k]);
-            goto fail;
-        }
-        size_t missing;
-        cols[k] = malloc((table.nrows ? table.nrows : 1) * sizeof *cols[k]);
-        if (!cols[k] || imd_table_numbers(&table, (size_t)c, cols[k], &missing, &err))
-            goto fail;
-        for (size_t r = 0; missing && r < n_keep; r++)
-            if (isnan(cols[k][r])) {
-                imd_err_set(&err, IMD_EINPUT, table.in.name, table.line[r],
-                            "column '%s' is missing at t = %g s: kin needs every sample (fftspec "
-                            "--fill linear bridges gaps)",
-                            imd_kin_channel[k], times[r]);
-                goto fail;
-            }
-    }
-    if (imd_kin_signals_init(&sig, n_keep, times, cols, &err))
-        goto fail;
-    imd_table_drop_cells(&table);
 
     if (imd_out_init(&out, stdout, NULL, &err))
         goto fail;
@@ -222,7 +195,7 @@ int main(int argc, char **argv)
         char td[32];
         imd_format_double(td, sizeof td, cfg.t_touchdown);
         imd_out_meta(&out, "kin.touchdown_s", "%s (%zu samples after it left out)", td,
-                     table.nrows - n_keep);
+                     table.nrows - sig.n);
     }
     if (!no_bias && upstream)
         imd_out_meta(&out, "kin.warning", "fftspec corrected biases upstream and the drop "
@@ -270,7 +243,7 @@ int main(int argc, char **argv)
     if (run)
         goto fail;
     if (imd_arg_given(&doc, &args, "ic")) {
-        if (!res.have_ic) {
+        if (!res.have_ic) { /* theta at +-90 deg stopped the output before them */
             imd_err_set(&err, IMD_EUSAGE, NULL, 0,
                         "the initial-conditions time %g s lies past the output's end (%g s)",
                         cfg.t_ic, res.t_end);
@@ -282,9 +255,9 @@ int main(int argc, char **argv)
     if (!imd_arg_given(&doc, &args, "quiet")) {
         fprintf(stderr, "kin: %s: %zu samples at %g Hz, output to t = %g s\n", table.in.name,
                 sig.n, rate, res.t_end);
-        if (n_keep < table.nrows)
+        if (sig.n < table.nrows)
             fprintf(stderr, "kin: touchdown at %g s: the %zu samples after it left out\n",
-                    cfg.t_touchdown, table.nrows - n_keep);
+                    cfg.t_touchdown, table.nrows - sig.n);
         if (res.stopped_theta)
             fprintf(stderr, "kin: theta reached %.2f deg at t = %g s: Eqn 2.21 is singular at "
                             "+-90 deg; the output stops there\n",
@@ -307,9 +280,6 @@ fail:
 done:
     imd_out_free(&out);
     imd_kin_signals_free(&sig);
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        free(cols[k]);
-    free(times);
     imd_table_free(&table);
     return status;
 }
