@@ -1,5 +1,6 @@
 # Every tool: tools/<name>.c over lib/, one man page generated from its option table.
 set(IMD_TOOLS decode encode calib fftspec kin kinfit synth sim peaks compare)
+set(IMD_TOOLS ${IMD_TOOLS} PARENT_SCOPE) # the tests and the install rules take every one
 
 add_library(imd_tool STATIC imd_tool.c)
 target_link_libraries(imd_tool PUBLIC imudrop)

@@ -139,12 +139,13 @@ int main(int argc, char **argv)
         imd_err_set(&err, IMD_ENOMEM, NULL, 0, "out of memory");
         goto fail;
     }
-    if (imd_pack_frames(&layout, codes, nframes, ram, &err) ||
-        imd_listing_write(stdout, &layout, ram, &style, &err)) {
+    if (imd_pack_frames(&layout, codes, nframes, ram, &err)) {
         if (!err.file[0])
             snprintf(err.file, sizeof err.file, "%s", in.name);
         goto fail;
     }
+    if (imd_tool_write_listing(&layout, ram, &style, &err))
+        goto fail;
     status = IMD_EXIT_OK;
     goto done;
 fail:

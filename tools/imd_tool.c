@@ -1,7 +1,9 @@
 #include "imd_tool.h"
 
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -14,16 +16,18 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
         fprintf(stderr, "%s: %s (try '%s --help')\n", doc->name, err.msg, doc->name);
         return IMD_EXIT_USAGE;
     }
-    if (args->help) {
-        imd_help_write(stdout, doc);
-        return IMD_EXIT_OK;
-    }
-    if (args->version) {
-        printf("%s (imudrop) %s\n", doc->name, doc->version);
-        return IMD_EXIT_OK;
-    }
-    if (args->man) {
-        imd_man_write(stdout, doc);
+    if (args->help || args->version || args->man) {
+        if (args->help)
+            imd_help_write(stdout, doc);
+        else if (args->version)
+            printf("%s (imudrop) %s\n", doc->name, doc->version);
+        else
+            imd_man_write(stdout, doc);
+        if (fflush(stdout) != 0 || ferror(stdout)) { /* --help > /dev/full */
+            fprintf(stderr, "%s: (standard output): write failed: %s\n", doc->name,
+                    strerror(errno));
+            return IMD_EXIT_IO;
+        }
         return IMD_EXIT_OK;
     }
     if (doc->operands > 1 && args->noperands != doc->operands) {
@@ -42,6 +46,17 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
         return IMD_EXIT_USAGE;
     }
     return -1;
+}
+
+imd_status imd_tool_write_listing(const imd_layout *layout, const uint8_t *ram,
+                                  const imd_listing_style *style, imd_err *err)
+{
+    errno = 0;
+    imd_status s = imd_listing_write(stdout, layout, ram, style, err);
+    if (s == IMD_EIO)
+        imd_err_set(err, IMD_EIO, "(standard output)", 0, "write failed: %s",
+                    errno ? strerror(errno) : "error");
+    return s;
 }
 
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err)

@@ -5,6 +5,7 @@
 #define IMD_TOOL_H
 
 #include "imd_err.h"
+#include "imd_listing.h"
 #include "imd_opt.h"
 #include "imd_stream.h"
 
@@ -19,6 +20,11 @@
  * against doc->operand (one at most, or none).  Returns -1 when the tool should go on, else the exit code
  * (0 after --help, --version, --man; IMD_EXIT_USAGE after a bad command line). */
 int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args);
+
+/* The listing to standard output (encode, synth); a failed write is IMD_EIO
+ * naming standard output, never the input. */
+imd_status imd_tool_write_listing(const imd_layout *layout, const uint8_t *ram,
+                                  const imd_listing_style *style, imd_err *err);
 
 /* Print "tool: FILE:LINE: cause" and return the exit code of err->status. */
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err);

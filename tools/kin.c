@@ -229,7 +229,7 @@ int main(int argc, char **argv)
         to.copy = &copy;
     }
     imd_status run = imd_kin_run(&cfg, &sig, write_row, &to, &res, &err);
-    if (!run)
+    if (!run || out.failed) /* a failed write: the stream's own message names it */
         run = imd_out_flush(&out, &err);
     if (copy_fp) {
         if (!run)

@@ -247,7 +247,7 @@ int main(int argc, char **argv)
     imd_status run = imd_sim_run(&model, &model.ic, take_row, &k, &res, &err);
     if (!run && release(&k, res.stopped ? "sim:S" : ""))
         run = imd_err_set(&err, IMD_EIO, NULL, 0, "write failed");
-    if (!run)
+    if (!run || out.failed) /* a failed write: the stream's own message names it */
         run = imd_out_flush(&out, &err);
     if (copy_fp) {
         if (!run)

@@ -159,7 +159,7 @@ int main(int argc, char **argv)
     style.damage = damage;
     style.title = cfg.title[0] ? cfg.title : "SYNTHETIC DROP";
     if (imd_pack_frames(&layout, truth.faulty, truth.frames, ram, &err) ||
-        imd_listing_write(stdout, &layout, ram, &style, &err))
+        imd_tool_write_listing(&layout, ram, &style, &err))
         goto fail;
     if (imd_arg_given(&doc, &args, "truth") &&
         write_truth(imd_arg_str(&doc, &args, "truth"), &cfg, &drop, &layout, &truth, args.history,
