@@ -79,6 +79,16 @@ foreach(page decode encode formats calib fftspec kin kinfit tutorial synth sim p
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 endforeach()
 
+# The man pages' examples run (each must succeed, every stage of a pipeline), and every option
+# of every tool is in its page.
+foreach(tool IN LISTS IMD_TOOLS)
+  foreach(check man_examples doc_options)
+    add_test(NAME ${check}_${tool} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/${check}.sh ${tool})
+    set_tests_properties(${check}_${tool} PROPERTIES LABELS cli ENVIRONMENT
+      "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
+  endforeach()
+endforeach()
+
 # calib
 set(TINYSET --set tests/data/tinyset/tiny-set.ini)
 set(TINYSETS "--set tests/data/tinyset/tiny-set.ini") # inside sh -c strings

@@ -50,7 +50,8 @@ static const imd_tool_doc doc = {
                    "1 some readings missing, suspect, saturated or out of range: the output is "
                    "complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst | calib > demo.si.csv\n"
-                "$ calib --set post-trial --dp-zero 0.012 drop.codes.csv",
+                "$ decode -q drops/demo/demo.lst > demo.codes.csv\n"
+                "$ calib --set post-trial --dp-zero 0.012 demo.codes.csv > demo.post-trial.csv",
     .operand = "stream",
     .see_also = "decode(1), docs/calib.md, calib/README.md",
     .opts = options,

@@ -40,7 +40,7 @@ static const imd_tool_doc doc = {
     .exit_status = "0 every reading recovered\n"
                    "1 some readings missing or suspect: the output is complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst > demo.codes.csv\n"
-                "$ decode --no-fault-filter --layout my-layout.ini < dump.txt",
+                "$ decode --no-fault-filter --layout calib/f8-layout.ini < drops/demo/demo.lst > raw.csv",
     .operand = "listing",
     .see_also = "encode(1), docs/decode.md, docs/formats.md",
     .opts = options,

@@ -50,8 +50,9 @@ static const imd_tool_doc doc = {
         "linear interpolates them (flagged I). A warning is given when a column carries more "
         "than --alias-limit of its variance near the Nyquist frequency.",
     .exit_status = "0 done\n" IMD_EXIT_STATUS_COMMON,
-    .examples = "$ calib demo.codes.csv | fftspec --columns p_rad_s,q_rad_s --plot rates.svg\n"
-                "$ fftspec -m filter --lowpass dp_mmH2O=2.5 --bias-to az_m_s2=-9.8125 drop.csv",
+    .examples = "$ decode -q drops/demo/demo.lst | calib -q > demo.si.csv\n"
+                "$ fftspec --columns p_rad_s,q_rad_s --plot rates.svg demo.si.csv > rates.csv\n"
+                "$ fftspec -m filter --lowpass dp_mmH2O=2.5 --bias-to az_m_s2=-9.8125 demo.si.csv > demo.filtered.csv",
     .operand = "stream",
     .see_also = "calib(1), kin(1), docs/fftspec.md",
     .opts = options,

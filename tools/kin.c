@@ -45,7 +45,7 @@ static const imd_tool_doc doc = {
     .exit_status = "0 done (rows where the airspeed was wanted and dp was not positive keep the "
                    "integrated w_O, flagged kin:N)\n"
                    "1 theta reached +-90 deg: the output stops there\n" IMD_EXIT_STATUS_COMMON,
-    .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo/demo.ini",
+    .examples = "$ decode drops/demo/demo.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kin --drop drops/demo/demo.ini --ic demo.ic.ini > demo.kin.csv",
     .operand = "stream",
     .see_also = "calib(1), fftspec(1), docs/kin.md",
     .opts = options,
