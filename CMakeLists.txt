@@ -11,8 +11,27 @@ endif()
 option(IMD_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(IMD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(IMD_FUZZ "Build the libFuzzer harnesses (clang; implies the sanitizers)" OFF)
-set(IMD_CALIB_DIR "${CMAKE_CURRENT_SOURCE_DIR}/calib" CACHE PATH
-    "Where the tools find calibration and layout files by default")
+
+# The data folder (calib/ and drops/, whole) is installed as DATADIR/imudrop; a tool finds it
+# from its own folder, IMD_DATA_REL away (../share/imudrop), so that an installed tool needs
+# no source tree. The build tree mirrors that: build/share/imudrop links to the source tree.
+include(GNUInstallDirs)
+file(RELATIVE_PATH IMD_DATA_REL "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/imudrop")
+set(IMD_DATA_DIRS calib drops)
+cmake_path(ABSOLUTE_PATH IMD_DATA_REL BASE_DIRECTORY "${CMAKE_BINARY_DIR}/tools" NORMALIZE
+           OUTPUT_VARIABLE IMD_BUILD_DATA)
+cmake_path(IS_PREFIX CMAKE_BINARY_DIR "${IMD_BUILD_DATA}" NORMALIZE IMD_BUILD_DATA_INSIDE)
+if(NOT IMD_BUILD_DATA_INSIDE)
+  message(FATAL_ERROR "the data folder ${IMD_DATA_REL} from the tools' folder would lie outside "
+                      "the build tree: keep CMAKE_INSTALL_BINDIR and CMAKE_INSTALL_DATADIR "
+                      "under one prefix")
+endif()
+file(MAKE_DIRECTORY "${IMD_BUILD_DATA}")
+foreach(d IN LISTS IMD_DATA_DIRS)
+  file(CREATE_LINK "${PROJECT_SOURCE_DIR}/${d}" "${IMD_BUILD_DATA}/${d}" SYMBOLIC)
+  install(DIRECTORY ${d} DESTINATION ${CMAKE_INSTALL_DATADIR}/imudrop)
+endforeach()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes)
 if(IMD_WERROR)

@@ -16,10 +16,10 @@ add_custom_target(check-num COMMAND check_num USES_TERMINAL
 set(quiet ${CMAKE_COMMAND} -E env BENCH_NO_HEADER=1)
 add_custom_target(bench
   COMMAND bench_decode $<TARGET_FILE:decode> ${CMAKE_BINARY_DIR}
-  COMMAND ${quiet} $<TARGET_FILE:bench_calib> $<TARGET_FILE:calib> ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR}
+  COMMAND ${quiet} $<TARGET_FILE:bench_calib> $<TARGET_FILE:calib> ${PROJECT_SOURCE_DIR}/calib ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_fftspec> $<TARGET_FILE:fftspec> ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
   COMMAND ${quiet} $<TARGET_FILE:bench_kin> $<TARGET_FILE:kin> ${PROJECT_SOURCE_DIR}/drops/demo/demo.ini ${CMAKE_BINARY_DIR} $<TARGET_FILE:kinfit>
-  COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/numpy_chain.py
+  COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${PROJECT_SOURCE_DIR}/calib ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/numpy_chain.py
   COMMAND ${quiet} $<TARGET_FILE:bench_sim> $<TARGET_FILE:sim> ${PROJECT_SOURCE_DIR}/drops/models/baseline.ini
   COMMAND check_num 3000000
   DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim check_num decode calib fftspec kin kinfit sim

@@ -4,7 +4,7 @@ add_subdirectory(fuzz)
 foreach(t frames tape stream layout listing opt ini curve calib spectrum kin fit chain sim peaks flight hysteresis compare num)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
-  target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}"
+  target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${PROJECT_SOURCE_DIR}/calib"
     IMD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME unit_${t} COMMAND test_${t})
 endforeach()
@@ -79,9 +79,10 @@ foreach(page decode encode formats calib fftspec kin kinfit tutorial synth sim p
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 endforeach()
 
-# The man pages' examples run (each must succeed, every stage of a pipeline), and every option
-# of every tool is in its page.
+# The man pages' examples run (each must succeed, every stage of a pipeline), every option of
+# every tool is in its page, and no man page names the machine it was built on (roff's \- undone).
 foreach(tool IN LISTS IMD_TOOLS)
+  imd_cli(man_paths_${tool} 0 --stdout-has "names no build folder" -- sh -c "${tool} --man | sed 's/\\\\-/-/g' > $IMD_WORK/man && ! grep -F -e '${PROJECT_SOURCE_DIR}' -e '${CMAKE_BINARY_DIR}' $IMD_WORK/man && echo 'names no build folder'")
   foreach(check man_examples doc_options)
     add_test(NAME ${check}_${tool} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/${check}.sh ${tool})
     set_tests_properties(${check}_${tool} PROPERTIES LABELS cli ENVIRONMENT
@@ -105,7 +106,8 @@ imd_cli(calib_bad_direction 2 --one-line --stderr "option '--direction': 'next' 
 imd_cli(calib_set_default 0 --stdout-has "#@ calib.set accel-pre-gyro-post (accel-pre-gyro-post.ini)" -- sh -c "decode -q drops/demo/demo.lst | calib -q")
 imd_cli(calib_set_post_trial 0 --stdout-has "#@ calib.set post-trial (post-trial.ini)" -- sh -c "decode -q drops/demo/demo.lst | calib -q --set post-trial")
 imd_cli(calib_set_unknown 4 --one-line --stderr "nonesuch.ini: cannot open calibration set" -- calib --set nonesuch tests/data/codes-edge.csv)
-imd_cli(calib_set_too_long 2 --one-line --stderr "option '--set': the path is too long" -- sh -c "calib --set $(printf %02000d 0) tests/data/codes-edge.csv")
+# no fixed limit on the set's path (it is malloc'd): a name too long for the system is its to refuse
+imd_cli(calib_set_too_long 4 --one-line --stderr "cannot open calibration set: File name too long" -- sh -c "calib --set $(printf %02000d 0) tests/data/codes-edge.csv")
 # every cell of Tables C4.7 and C4.8 on its reading grid (calib/README.md, "The grid")
 imd_cli(calib_accel_grid 0 --stdout accel_grid.txt -- sh tests/cli/accel_grid.sh)
 imd_cli(calib_lost 1 --stdout-has ",,,,,,,,r:M ax:M ay:M az:M dp:M spare:M" -- sh -c "decode -q -l tests/data/tiny-layout.ini tests/data/tiny-lost.lst | calib -q")

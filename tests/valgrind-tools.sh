@@ -6,7 +6,9 @@
 set -eu
 tools=$1 dir=$2
 mkdir -p "$dir"
-for tool in decode encode calib fftspec kin kinfit synth sim peaks compare; do
+for exe in "$tools"/*; do # every tool built there (IMD_TOOLS)
+  [ -f "$exe" ] && [ -x "$exe" ] || continue
+  tool=${exe##*/}
   cat > "$dir/$tool" <<WRAP
 #!/bin/sh
 exec valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite --show-leak-kinds=definite "$tools/$tool" "\$@"

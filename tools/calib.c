@@ -1,6 +1,7 @@
 /* calib: raw codes -> physical units through the seed's calibration curves (docs/calib.md). */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "imd_calib.h"
@@ -10,7 +11,7 @@ static const imd_opt options[] = {
     {"set", 's', "SET", "accel-pre-gyro-post",
      "calibration set: a shipped set's name, 'accel-pre-gyro-post' (the seed's reduction: Table "
      "C4.7's accelerometers, the post-trial gyros) or 'post-trial', or the path of a set file"},
-    {"calib-dir", 0, "DIR", IMD_CALIB_DIR, "where the shipped sets are (NAME.ini)"},
+    {"calib-dir", 0, "DIR", IMD_DATADIR "calib", "where the shipped sets are (NAME.ini)"},
     {"dp-zero", 0, "VOLTS", NULL, "the Pitot transducer's zero offset for this drop, in volts"},
     {"dp-zero-from", 0, "STREAM", NULL,
      "measure the Pitot zero as the mean of a ground-run codes stream (decode's output)"},
@@ -45,7 +46,8 @@ static const imd_tool_doc doc = {
         "scale is the Setra 239E's nominal one.\n\n"
         "A code of 0 or 4095 is a saturated converter, not a measurement: the value is left "
         "empty and flagged X. An output outside a curve's calibrated range is never "
-        "extrapolated: the value is left empty and flagged R. Missing readings stay missing.",
+        "extrapolated: the value is left empty and flagged R. Missing readings stay missing."
+        IMD_DATADIR_DOC,
     .exit_status = "0 every reading converted\n"
                    "1 some readings missing, suspect, saturated or out of range: the output is "
                    "complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
@@ -80,20 +82,25 @@ int main(int argc, char **argv)
     imd_out out = {0};
     imd_channel_map map;
     imd_calib_stats stats;
-    char path[1024], zero_source[1100] = "nominal: no zero given";
+    char zero_source[1100] = "nominal: no zero given", *path = NULL;
     const char *which = imd_arg_str(&doc, &args, "set");
 
     /* a name without a folder or ".ini" is a shipped set's, in --calib-dir */
     size_t len = strlen(which);
     int named = !strchr(which, '/') && !(len >= 4 && strcmp(which + len - 4, ".ini") == 0);
-    int written = named ? snprintf(path, sizeof path, "%s/%s.ini",
-                                   imd_arg_str(&doc, &args, "calib-dir"), which)
-                        : snprintf(path, sizeof path, "%s", which);
-    if (written < 0 || (size_t)written >= sizeof path) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "option '--set': the path is too long");
-        goto fail;
+    if (named) {
+        char *dir = imd_tool_path(&doc, &args, "calib-dir", &err);
+        size_t n = dir ? strlen(dir) + len + 6 : 0;
+        path = dir ? malloc(n) : NULL;
+        if (path)
+            snprintf(path, n, "%s/%s.ini", dir, which);
+        else if (dir)
+            imd_err_set(&err, IMD_ENOMEM, NULL, 0, "out of memory");
+        free(dir);
+    } else {
+        path = imd_tool_path(&doc, &args, "set", &err);
     }
-    if (imd_calib_read(&set, path, &err))
+    if (!path || imd_calib_read(&set, path, &err))
         goto fail;
 
     /* in the order of imd_direction_rule */
@@ -147,6 +154,7 @@ int main(int argc, char **argv)
 fail:
     status = imd_tool_fail(&doc, &err);
 done:
+    free(path);
     imd_out_free(&out);
     imd_in_close(&in);
     imd_calib_free(&set);

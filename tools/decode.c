@@ -1,13 +1,14 @@
 /* decode: tape listing -> frames of raw 12-bit codes (docs/decode.md). */
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "imd_decode.h"
 #include "imd_tool.h"
 
 static const imd_opt options[] = {
-    {"layout", 'l', "FILE", IMD_CALIB_DIR "/f8-layout.ini",
+    {"layout", 'l', "FILE", IMD_DATADIR "calib/f8-layout.ini",
      "recorder layout: memory, reserved regions, scan order, rate, fault filter"},
     {"rate", 'r', "HZ", NULL, "frame rate, instead of the layout's rate_hz"},
     {"reserved", 0, "RANGES", NULL,
@@ -36,7 +37,7 @@ static const imd_tool_doc doc = {
         "above the last good reading of its channel is corrected by the fault's counts and "
         "flagged F.\n\n"
         "A summary goes to standard error and, as '#@ decode.*' lines, into the stream, with "
-        "the layout's rate, channel names and multiplexer numbers for calib.",
+        "the layout's rate, channel names and multiplexer numbers for calib." IMD_DATADIR_DOC,
     .exit_status = "0 every reading recovered\n"
                    "1 some readings missing or suspect: the output is complete, and flagged\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst > demo.codes.csv\n"
@@ -132,8 +133,9 @@ int main(int argc, char **argv)
     FILE *in = NULL;
     const char *path = args.noperands ? args.operand[0] : "-";
     const char *name = strcmp(path, "-") == 0 ? "(standard input)" : path;
+    char *layout_path = imd_tool_path(&doc, &args, "layout", &err);
 
-    if (imd_layout_read(&layout, imd_arg_str(&doc, &args, "layout"), &err) ||
+    if (!layout_path || imd_layout_read(&layout, layout_path, &err) ||
         apply_overrides(&layout, &args, &err))
         goto fail;
     in = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
@@ -159,6 +161,7 @@ int main(int argc, char **argv)
 fail:
     status = imd_tool_fail(&doc, &err);
 done:
+    free(layout_path);
     imd_out_free(&out);
     imd_decode_free(&dec);
     if (in && in != stdin)

@@ -9,7 +9,7 @@
 #include "imd_tool.h"
 
 static const imd_opt options[] = {
-    {"layout", 'l', "FILE", IMD_CALIB_DIR "/f8-layout.ini", "recorder layout to pack by"},
+    {"layout", 'l', "FILE", IMD_DATADIR "calib/f8-layout.ini", "recorder layout to pack by"},
     {"copies", 'c', "N", "2", "dumps of the memory in the listing: the main dump and N-1 copies"},
     {"eol", 0, "END", "crlfnul", "line end: crlfnul (the monitor's), crlf, lf, cr or lfcr"},
     {"parity", 0, "KIND", "none", "parity bit the terminal keeps: none, even, odd or mark"},
@@ -36,7 +36,7 @@ static const imd_tool_doc doc = {
         "decode reads the listing back to the same codes.\n\n"
         "Data bytes after the last frame are written as 00, as are the reserved regions. "
         "Damage (--damage) breaks chosen lines of chosen dumps the ways docs/formats.md lists, "
-        "for testing. A missing code cannot be encoded and is an error.",
+        "for testing. A missing code cannot be encoded and is an error." IMD_DATADIR_DOC,
     .exit_status = "0 the listing was written\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ decode drops/demo/demo.lst | encode --copies 1 --eol lf > copy.lst",
     .operand = "stream",
@@ -108,6 +108,7 @@ int main(int argc, char **argv)
     imd_listing_style style = imd_listing_style_f8();
     long copies = 2, leader = 40, digits = 4;
     int eol = 0, parity = 0;
+    char *layout_path = imd_tool_path(&doc, &args, "layout", &err);
 
     if (imd_arg_long(&doc, &args, "copies", 1, 16, &copies, &err) ||
         imd_arg_long(&doc, &args, "leader", 0, 100000, &leader, &err) ||
@@ -130,7 +131,7 @@ int main(int argc, char **argv)
     style.lower = imd_arg_given(&doc, &args, "lower");
     style.damage = damage;
 
-    if (imd_layout_read(&layout, imd_arg_str(&doc, &args, "layout"), &err) ||
+    if (!layout_path || imd_layout_read(&layout, layout_path, &err) ||
         imd_in_open(&in, args.noperands ? args.operand[0] : NULL, &err) ||
         read_codes(&in, &layout, &codes, &nframes, &err))
         goto fail;
@@ -151,6 +152,7 @@ int main(int argc, char **argv)
 fail:
     status = imd_tool_fail(&doc, &err);
 done:
+    free(layout_path);
     imd_in_close(&in);
     free(codes);
     free(ram);

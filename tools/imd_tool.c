@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <gsl/gsl_errno.h>
 
@@ -57,6 +58,59 @@ imd_status imd_tool_write_listing(const imd_layout *layout, const uint8_t *ram,
         imd_err_set(err, IMD_EIO, "(standard output)", 0, "write failed: %s",
                     errno ? strerror(errno) : "error");
     return s;
+}
+
+/* The folder the running tool is in, malloc'd: /proc/self/exe's, whatever the PATH. */
+static char *tool_folder(imd_err *err)
+{
+    for (size_t size = 256;; size *= 2) {
+        char *buf = malloc(size);
+        if (!buf) {
+            imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+            return NULL;
+        }
+        ssize_t n = readlink("/proc/self/exe", buf, size);
+        if (n < 0) {
+            imd_err_set(err, IMD_EIO, "/proc/self/exe", 0,
+                        "cannot find the tool's folder, for the data folder: %s", strerror(errno));
+            free(buf);
+            return NULL;
+        }
+        if ((size_t)n < size) {
+            buf[n] = '\0';
+            char *slash = strrchr(buf, '/');
+            if (slash)
+                *slash = '\0';
+            return buf;
+        }
+        free(buf);
+    }
+}
+
+char *imd_tool_path(const imd_tool_doc *doc, const imd_args *args, const char *name,
+                    imd_err *err)
+{
+    const char *value = imd_arg_str(doc, args, name);
+    const size_t prefix = strlen(IMD_DATADIR);
+    if (!value)
+        value = "";
+    if (imd_arg_given(doc, args, name) || strncmp(value, IMD_DATADIR, prefix) != 0) {
+        char *copy = strdup(value);
+        if (!copy)
+            imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        return copy;
+    }
+    char *folder = tool_folder(err);
+    if (!folder)
+        return NULL;
+    size_t n = strlen(folder) + strlen(IMD_DATA_REL) + strlen(value + prefix) + 3;
+    char *path = malloc(n);
+    if (path)
+        snprintf(path, n, "%s/%s/%s", folder, IMD_DATA_REL, value + prefix);
+    else
+        imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    free(folder);
+    return path;
 }
 
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err)

@@ -9,7 +9,15 @@
 #include "imd_opt.h"
 #include "imd_stream.h"
 
-#define IMD_VERSION "0.1.0"
+/* IMD_VERSION ("0.1.0", from CMake's project(VERSION)) and IMD_DATA_REL come from the build. */
+
+/* Option defaults that begin with this are taken in the data folder (imd_tool_path). */
+#define IMD_DATADIR "DATADIR/"
+/* What DATADIR is, for the man page of a tool that has such a default. */
+#define IMD_DATADIR_DOC                                                                        \
+    "\n\nDATADIR, in the defaults, is the data folder that holds calib/ and drops/: "           \
+    IMD_DATA_REL " from the folder the tool is in, which is PREFIX/share/imudrop once "          \
+    "installed (in the build tree it links to the source tree's folders)."
 
 #define IMD_EXIT_STATUS_COMMON                                                                 \
     "2 usage error: unknown option, bad option value, too many operands\n"                    \
@@ -25,6 +33,12 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
  * naming standard output, never the input. */
 imd_status imd_tool_write_listing(const imd_layout *layout, const uint8_t *ram,
                                   const imd_listing_style *style, imd_err *err);
+
+/* The path option `name` names: the value given, or its default with a
+ * leading DATADIR/ replaced by the data folder.  Malloc'd (the caller frees
+ * it); NULL with IMD_EIO or IMD_ENOMEM in err. */
+char *imd_tool_path(const imd_tool_doc *doc, const imd_args *args, const char *name,
+                    imd_err *err);
 
 /* Print "tool: FILE:LINE: cause" and return the exit code of err->status. */
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err);

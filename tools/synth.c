@@ -13,8 +13,8 @@ static const imd_opt options[] = {
     {"config", 'c', "FILE", NULL, "the synthetic drop: motion, biases, noise, seed, faults (required)"},
     {"drop", 'd', "FILE", NULL, "the drop's reduction configuration, as kin reads it (required)"},
     {"truth", 't', "FILE", NULL, "write the truth: kinematics, sensor inputs, codes before and after the fault"},
-    {"layout", 'l', "FILE", IMD_CALIB_DIR "/f8-layout.ini", "recorder layout"},
-    {"set", 's', "FILE", IMD_CALIB_DIR "/accel-pre-gyro-post.ini",
+    {"layout", 'l', "FILE", IMD_DATADIR "calib/f8-layout.ini", "recorder layout"},
+    {"set", 's', "FILE", IMD_DATADIR "calib/accel-pre-gyro-post.ini",
      "calibration set whose curves the inputs go back through (calib's default set)"},
     {"copies", 0, "N", "2", "dumps in the listing"},
     {"eol", 0, "END", "crlfnul", "line end: crlfnul, crlf, lf, cr or lfcr"},
@@ -39,7 +39,7 @@ static const imd_tool_doc doc = {
         "With --truth the truth goes beside it: the kinematics (Euler angles, rates, the body "
         "velocity of O and the trajectory of the drop configuration's reference point), the "
         "true sensor inputs, and every code before and after the fault. The same files and seed "
-        "give the same bytes.",
+        "give the same bytes." IMD_DATADIR_DOC,
     .exit_status = "0 the listing was written\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ synth -c drops/demo/synth.ini -d drops/demo/demo.ini -t demo.truth.csv > demo.lst",
     .see_also = "encode(1), decode(1), kin(1), docs/synth.md",
@@ -131,6 +131,8 @@ int main(int argc, char **argv)
     imd_listing_style style = imd_listing_style_f8();
     long copies = 2;
     int eol = 0, parity = 0;
+    char *layout_path = imd_tool_path(&doc, &args, "layout", &err);
+    char *set_path = layout_path ? imd_tool_path(&doc, &args, "set", &err) : NULL;
 
     if (!imd_arg_given(&doc, &args, "config") || !imd_arg_given(&doc, &args, "drop")) {
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--config FILE and --drop FILE are required");
@@ -144,8 +146,8 @@ int main(int argc, char **argv)
         goto fail;
     if (imd_synth_config_read(&cfg, imd_arg_str(&doc, &args, "config"), &err) ||
         imd_kin_config_read(&drop, imd_arg_str(&doc, &args, "drop"), &err) ||
-        imd_layout_read(&layout, imd_arg_str(&doc, &args, "layout"), &err) ||
-        imd_calib_read(&set, imd_arg_str(&doc, &args, "set"), &err) ||
+        !set_path || imd_layout_read(&layout, layout_path, &err) ||
+        imd_calib_read(&set, set_path, &err) ||
         imd_synth_make(&cfg, &drop, &layout, &set, &truth, &err))
         goto fail;
     ram = calloc(layout.ram.last - layout.ram.first + 1, 1);
@@ -172,6 +174,8 @@ int main(int argc, char **argv)
 fail:
     status = imd_tool_fail(&doc, &err);
 done:
+    free(layout_path);
+    free(set_path);
     free(ram);
     imd_synth_free(&truth);
     imd_calib_free(&set);
