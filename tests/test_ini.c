@@ -6,7 +6,7 @@
 
 typedef struct got {
     int calls;
-    long *line;
+    long *line, lineno; /* the reader keeps lineno at the line; line points at it */
     char last[64];
     long last_line;
     int fail_at; /* the handler fails on this call (1-based); 0: never */
@@ -32,10 +32,10 @@ static imd_status parse(const char *text, size_t size, got *g, imd_err *err)
         fwrite(text, 1, size, fp);
         fclose(fp);
     }
-    long line = -1;
-    g->line = &line;
+    g->lineno = -1;
+    g->line = &g->lineno;
     memset(err, 0, sizeof *err);
-    return imd_ini_parse(path, "test file", handler, g, &line, err);
+    return imd_ini_parse(path, "test file", handler, g, &g->lineno, err);
 }
 
 #define PARSE(text, g, err) parse(text, sizeof text - 1, g, err)
@@ -136,7 +136,7 @@ static void test_io(void)
     got g = {0};
     imd_err err = {0};
     long line;
-    g.line = &line;
+    g.line = &g.lineno;
     /* a directory opens, and reading it fails: an I/O error, not a missing key */
     CHECK_INT(imd_ini_parse(IMD_SOURCE_DIR "/tests", "test file", handler, &g, &line, &err),
               IMD_EIO);
