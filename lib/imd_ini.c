@@ -114,9 +114,7 @@ static int first_time(reader *r, const char *section, const char *name, imd_stat
         *s = imd_err_set(r->err, IMD_ENOMEM, r->path, 0, "out of memory");
         return 0;
     }
-    memcpy(key, section, ls);
-    key[ls] = '\n';
-    memcpy(key + ls + 1, name, ln + 1);
+    snprintf(key, ls + ln + 2, "%s\n%s", section, name);
     r->seen[r->nseen++] = key;
     return 1;
 }

@@ -238,8 +238,9 @@ imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_
     memset(s, 0, sizeof *s);
     size_t n = t->nrows ? t->nrows : 1;
     double *times = malloc(n * sizeof *times), *x[IMD_KIN_NCH] = {0};
-    imd_status st = times ? imd_table_times(t, times, rate, err)
-                          : imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    if (!times)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    imd_status st = imd_table_times(t, times, rate, err);
     /* the record ends at touchdown: the landing's samples are left out (Sec. 3.8.5) */
     size_t keep = st ? 0 : c ? imd_kin_until_touchdown(c, times, t->nrows) : t->nrows;
     for (int k = 0; !st && k < IMD_KIN_NCH; k++) {
@@ -469,7 +470,7 @@ static int decimal_of(double x, long long *mantissa, int *exp10)
         e -= frac;
     }
     if (*p == 'e')
-        e += atoi(p + 1);
+        e += (int)strtol(p + 1, NULL, 10); /* our own "%g" exponent: e-05, e+17 */
     *mantissa = neg ? -m : m;
     *exp10 = e;
     return 0;
