@@ -234,6 +234,9 @@ imd_cli(ini_dir_layout 4 --one-line --stderr "decode: tests/data: cannot read la
 imd_cli(ini_dir_set 4 --one-line --stderr "calib: tests/data: cannot read calibration set: Is a directory" -- calib --set tests/data tests/data/codes-edge.csv)
 imd_cli(ini_dir_drop 4 --one-line --stderr "kin: tests/data: cannot read drop configuration: Is a directory" -- kin --drop tests/data tests/golden/calib_demo.csv)
 imd_cli(ini_dir_synth 4 --one-line --stderr "synth: tests/data: cannot read synthetic drop configuration: Is a directory" -- synth -c tests/data -d drops/demo/demo.ini)
+imd_cli(ini_nul_model 3 --one-line --stderr-re "m\\.ini:[0-9]+: a NUL byte" -- sh -c "sed 's/^mass_kg = 100 /mass_kg = 1\\x0000 /' drops/models/baseline.ini > $IMD_WORK/m.ini && sim -q -m $IMD_WORK/m.ini")
+imd_cli(ini_dir_model 4 --one-line --stderr "sim: tests/data: cannot read model configuration: Is a directory" -- sim -q -m tests/data)
+imd_cli(ini_dir_ic 4 --one-line --stderr "sim: tests/data: cannot read initial conditions: Is a directory" -- sim -q -m drops/models/baseline.ini --ic tests/data)
 imd_cli(ini_endless_layout 3 --one-line --stderr "/dev/zero:1: a NUL byte" -- decode -l /dev/zero drops/demo/demo.lst)
 
 # kin

@@ -25,7 +25,7 @@ cmake -S "$tmp/src" -B "$tmp/build" -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=O
 rm -rf "$tmp/src" "$tmp/build"
 
 p=$tmp/prefix data=$tmp/prefix/share/imudrop
-for tool in decode calib fftspec kin; do [ -x "$p/bin/$tool" ] || fail "no $p/bin/$tool"; done
+for tool in decode calib fftspec kin sim; do [ -x "$p/bin/$tool" ] || fail "no $p/bin/$tool"; done
 [ -f "$data/calib/f8-layout.ini" ] && [ -f "$data/drops/demo/demo.lst" ] || fail "no data in $data"
 for f in "$p"/share/man/man1/*.1 "$p"/bin/*; do # roff writes - as \-
   if sed 's/\\-/-/g' "$f" | grep -q -e "$tmp/src" -e "$tmp/build"; then
@@ -52,7 +52,11 @@ for f in demo.rates.svg demo.angles.svg demo.speeds.svg demo.trajectory.svg demo
   [ -s "$f" ] || fail "no $f"
 done
 grep -q '^t_s = 8$' demo.ic.ini || fail "demo.ic.ini holds no state at 8 s"
+# the simulator from kin's initial conditions, its model's canopy table found in the data folder
+run 0 demo.sim.csv - sim -m "$data/drops/models/baseline.ini" --ic demo.ic.ini
+[ "$(rows demo.sim.csv)" -gt 0 ] || fail "sim wrote no rows"
 run 0 demo.version - decode --version
 grep -q "^decode (imudrop) " demo.version || fail "decode --version: $(cat demo.version)"
 echo "install_check: installed into a temporary prefix, the source and build trees deleted;" \
-  "the demo drop reduced: 408 frames, 406 kinematics rows, 4 pictures, the initial conditions"
+  "the demo drop reduced: 408 frames, 406 kinematics rows, 4 pictures, the initial conditions;" \
+  "sim flown from them: $(rows demo.sim.csv) rows"
