@@ -63,8 +63,9 @@ static const imd_tool_doc doc = {
                    "3 unusable input, or no fit: too few rows, a singular Jacobian, no "
                    "convergence, a malformed stream or configuration\n"
                    "4 I/O failure or out of memory",
-    .examples = "$ decode drop.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kinfit --drop drops/demo/demo.ini --bias bias.ini > fit.csv\n"
-                "$ kinfit --drop drops/drop02.ini --free ax,ay,az --plot drop02 filtered.csv > fit.csv",
+    .examples = "$ decode drops/demo/demo.lst | calib | fftspec -m filter --lowpass dp_mmH2O=2.5 | kinfit --drop drops/demo/demo.ini --bias bias.ini > fit.csv\n"
+                "$ decode -q drops/demo/demo.lst | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5 > filtered.csv\n"
+                "$ kinfit --drop drops/demo/demo.ini --free ax,ay,az --mc 0 --plot demo filtered.csv > fit.csv",
     .operand = "stream",
     .see_also = "kin(1), fftspec(1), docs/kinfit.md",
     .opts = options,
