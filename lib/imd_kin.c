@@ -258,8 +258,8 @@ imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_
         for (size_t r = 0; !st && missing && r < keep; r++)
             if (isnan(x[k][r]))
                 st = imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
-                                 "column '%s' is missing at t = %g s: kin needs every sample "
-                                 "(fftspec --fill linear bridges gaps)",
+                                 "column '%s' is missing at t = %g s: the kinematics need every "
+                                 "sample (fftspec --fill linear bridges gaps)",
                                  imd_kin_channel[k], times[r]);
     }
     if (!st)

@@ -156,47 +156,6 @@ static imd_status set_weight(int i, double v, void *user)
     return IMD_OK;
 }
 
-/* kin's input columns into signals, every sample required and the record cut at the
- * configuration's touchdown (as kin reads them) */
-static imd_status load_signals(imd_table *table, const imd_kin_config *cfg, imd_kin_signals *sig,
-                               double *rate, imd_err *err)
-{
-    double *cols[IMD_KIN_NCH] = {0}, *times = malloc((table->nrows ? table->nrows : 1) * sizeof *times);
-    if (!times)
-        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
-    imd_status st = imd_table_times(table, times, rate, err);
-    size_t n = st ? 0 : imd_kin_until_touchdown(cfg, times, table->nrows);
-    for (int k = 0; !st && k < IMD_KIN_NCH; k++) {
-        int c = imd_in_col(&table->in, imd_kin_channel[k]);
-        if (c < 0 && k == IMD_KIN_DP)
-            continue; /* no Pitot channel: no airspeed, no Pitot residuals */
-        if (c < 0) {
-            st = imd_err_set(err, IMD_EINPUT, table->in.name, 0, "no column '%s'",
-                             imd_kin_channel[k]);
-            break;
-        }
-        size_t missing;
-        cols[k] = malloc((table->nrows ? table->nrows : 1) * sizeof *cols[k]);
-        if (!cols[k]) {
-            st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
-            break;
-        }
-        st = imd_table_numbers(table, (size_t)c, cols[k], &missing, err);
-        for (size_t r = 0; !st && missing && r < n; r++)
-            if (isnan(cols[k][r]))
-                st = imd_err_set(err, IMD_EINPUT, table->in.name, table->line[r],
-                                 "column '%s' is missing at t = %g s: the kinematics need every "
-                                 "sample (fftspec --fill linear bridges gaps)",
-                                 imd_kin_channel[k], times[r]);
-    }
-    if (!st)
-        st = imd_kin_signals_init(sig, n, times, cols, err);
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        free(cols[k]);
-    free(times);
-    return st;
-}
-
 static const char *const names[] = {
     "t_s", "w_N_m_s", "u_P_m_s", "v_P_m_s", "w_P_m_s", "V_X_P_m_s", "V_Y_P_m_s", "V_cp_m_s",
     "Z_P_m", "u_P_start_m_s", "v_P_start_m_s", "w_P_start_m_s", "V_X_P_start_m_s",
@@ -346,10 +305,10 @@ int main(int argc, char **argv)
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "a window must end after it starts");
         goto fail;
     }
+    /* kin's input columns, every sample required, the record cut at touchdown (as kin) */
     if (imd_table_read(&table, args.noperands ? args.operand[0] : NULL, &err) ||
-        load_signals(&table, &cfg, &sig, &rate, &err))
+        imd_kin_signals_load(&sig, &table, &cfg, &rate, &err))
         goto fail;
-    imd_table_drop_cells(&table);
     if (imd_fit_run(&cfg, &sig, &fc, &res, &err))
         goto fail;
 
