@@ -378,6 +378,7 @@ imd_cli(sim_too_many_rows 2 --one-line --stderr "the options ask 0 s to 1e+06 s 
 imd_cli(sim_too_many_rows_set 2 --one-line --stderr "the options ask 0 s to 1e+06 s every 0.001 s: more than 10000000 rows" -- sim -q -m drops/models/baseline.ini --set run.end_s=1e6,run.step_s=0.001)
 imd_cli(sim_too_many_rows_file 3 --one-line --stderr "m.ini: [run] 0 s to 1e+06 s every 0.001 s is more than 10000000 rows" -- ${SIM} edit2 "s/^end_s = 40 /end_s = 1e6 /" "s/^step_s = 0.1 /step_s = 0.001 /" -q)
 imd_cli(sim_set_geometry 2 --one-line --stderr "option '--set lines.length_m=100': [lines] length_m is not the distance" -- sim -q -m drops/models/baseline.ini --set lines.length_m=100)
+imd_cli(sim_plot 0 --stdout-has "3 pictures, nothing run" -- ${SIM} plot)
 imd_cli(sim_help 0 --stdout-has "Usage: sim --model FILE [--ic FILE] [OPTION]..." -- sim --help)
 imd_cli(sim_man 0 --stdout-has ".SH EXIT STATUS" -- sim --man)
 # the four drops the seed simulated (Sec. 4.3): they fly to Table 4.1's instant, and their

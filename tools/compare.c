@@ -173,12 +173,14 @@ static imd_status plot(const char *data, const char *prefix, const imd_compariso
                 "set xlabel 'time t (s)'\n");
     static const char *const panels[2][4] = {{"phi_deg", "theta_deg", "psi_deg", "attitude_deg"},
                                              {"u_P_m_s", "v_P_m_s", "w_P_m_s", "V_cp_m_s"}};
-    static const char *const what[2][3] = {
-        {"angles", "angle (deg)", "Euler angles and attitude, measured and simulated"},
-        {"speeds", "speed (m/s)", "Velocity of P in body axes and airspeed at the cp"}};
+    static const char *const what[2][2] = {
+        {"angle (deg)", "Euler angles and attitude, measured and simulated"},
+        {"speed (m/s)", "Velocity of P in body axes and airspeed at the cp"}};
+    static const char *const file[2] = {".angles.svg", ".speeds.svg"};
     for (int f = 0; f < 2; f++) {
-        fprintf(gp, "set output '%s.%s.svg'\nset ylabel '%s'\nset title \"%s\"\nplot ", prefix,
-                what[f][0], what[f][1], what[f][2]);
+        fputs("set output ", gp);
+        imd_gnuplot_string(gp, prefix, file[f]);
+        fprintf(gp, "\nset ylabel '%s'\nset title \"%s\"\nplot ", what[f][0], what[f][1]);
         int first = 1;
         for (int i = 0; i < 4; i++) {
             int k = -1;
@@ -188,25 +190,31 @@ static imd_status plot(const char *data, const char *prefix, const imd_compariso
             if (k < 0)
                 continue;
             for (int w = 0; w < 2; w++) {
-                fprintf(gp, "%s'%s' using 't_s':'%s_%s' with lines lc %d dt %d title '%s %s'",
-                        first ? "" : ", ", first ? data : "", who[w], panels[f][i], i + 1,
-                        w ? 2 : 1, panels[f][i], who[w]);
+                if (first)
+                    imd_gnuplot_string(gp, data, NULL);
+                fprintf(gp, "%s using 't_s':'%s_%s' with lines lc %d dt %d title '%s %s'",
+                        first ? "" : ", ''", who[w], panels[f][i], i + 1, w ? 2 : 1,
+                        panels[f][i], who[w]);
                 first = 0;
             }
         }
         fprintf(gp, "\n");
     }
-    fprintf(gp, "set output '%s.trajectory.svg'\nset multiplot layout 1,2 title "
-                "\"Trajectory of P: measured (solid) and simulated (dashed)\"\n"
-                "set xlabel 'X (m)'\nset ylabel 'Y (m)'\nset title 'plan'\nset size ratio -1\n"
-                "plot '%s' using 'measured_X_P_m':'measured_Y_P_m' with lines lc 1 title "
-                "'measured', '' using 'simulated_X_P_m':'simulated_Y_P_m' with lines lc 2 dt 2 "
-                "title 'simulated'\n"
-                "set ylabel 'height, -Z (m)'\nset title 'side'\nset size noratio\n"
-                "plot '' using 'measured_X_P_m':(-column('measured_Z_P_m')) with lines lc 1 "
-                "title 'measured', '' using 'simulated_X_P_m':(-column('simulated_Z_P_m')) "
-                "with lines lc 2 dt 2 title 'simulated'\nunset multiplot\n",
-            prefix, data);
+    fputs("set output ", gp);
+    imd_gnuplot_string(gp, prefix, ".trajectory.svg");
+    fputs("\nset multiplot layout 1,2 title "
+          "\"Trajectory of P: measured (solid) and simulated (dashed)\"\n"
+          "set xlabel 'X (m)'\nset ylabel 'Y (m)'\nset title 'plan'\nset size ratio -1\nplot ",
+          gp);
+    imd_gnuplot_string(gp, data, NULL);
+    fputs(" using 'measured_X_P_m':'measured_Y_P_m' with lines lc 1 title "
+          "'measured', '' using 'simulated_X_P_m':'simulated_Y_P_m' with lines lc 2 dt 2 "
+          "title 'simulated'\n"
+          "set ylabel 'height, -Z (m)'\nset title 'side'\nset size noratio\n"
+          "plot '' using 'measured_X_P_m':(-column('measured_Z_P_m')) with lines lc 1 "
+          "title 'measured', '' using 'simulated_X_P_m':(-column('simulated_Z_P_m')) "
+          "with lines lc 2 dt 2 title 'simulated'\nunset multiplot\n",
+          gp);
     return imd_gnuplot_close(gp, prefix, err);
 }
 

@@ -83,3 +83,51 @@ imd_status imd_tmp_stream_open(char *path, FILE **fp, imd_out *out, imd_err *err
     }
     return s;
 }
+
+void imd_gnuplot_string(FILE *gp, const char *a, const char *b)
+{
+    /* gnuplot's single-quoted strings know no escapes but '' for ': nothing in them runs */
+    fputc('\'', gp);
+    for (int part = 0; part < 2; part++)
+        for (const char *c = part ? b : a; c && *c; c++) {
+            if (*c == '\'')
+                fputc('\'', gp);
+            fputc((unsigned char)*c < ' ' ? ' ' : *c, gp);
+        }
+    fputc('\'', gp);
+}
+
+imd_status imd_plot_kinematics(const char *data, const char *prefix, const char *title,
+                               imd_err *err)
+{
+    FILE *gp = imd_gnuplot_open(err);
+    if (!gp)
+        return err->status;
+    static const struct { const char *file, *ylabel, *what, *col[4]; } fig[2] = {
+        {".angles.svg", "angle (deg)", "Euler angles and attitude: ",
+         {"phi_deg", "theta_deg", "psi_deg", "attitude_deg"}},
+        {".speeds.svg", "speed (m/s)", "Velocity of P in body axes and airspeed at the canopy cp: ",
+         {"u_P_m_s", "v_P_m_s", "w_P_m_s", "V_cp_m_s"}}};
+    fprintf(gp, "set terminal svg size 1000,640 dynamic\nset key autotitle columnhead noenhanced\n"
+                "set grid\nset xlabel 'time t (s)'\n");
+    for (int f = 0; f < 2; f++) {
+        fputs("set output ", gp);
+        imd_gnuplot_string(gp, prefix, fig[f].file);
+        fprintf(gp, "\nset ylabel '%s'\nset title ", fig[f].ylabel);
+        imd_gnuplot_string(gp, fig[f].what, title);
+        fputs(" noenhanced\nplot ", gp);
+        imd_gnuplot_string(gp, data, NULL);
+        for (int i = 0; i < 4; i++)
+            fprintf(gp, "%s using 't_s':'%s' with lines", i ? ", ''" : "", fig[f].col[i]);
+        fputc('\n', gp);
+    }
+    fputs("set output ", gp);
+    imd_gnuplot_string(gp, prefix, ".trajectory.svg");
+    fputs("\nset xlabel 'X (m)'\nset ylabel 'Y (m)'\nset zlabel 'height, -Z (m)' rotate\n"
+          "set view 60, 30\nset xyplane relative 0\nset title ", gp);
+    imd_gnuplot_string(gp, "Trajectory of P in inertial axes: ", title);
+    fputs(" noenhanced\nsplot ", gp);
+    imd_gnuplot_string(gp, data, NULL);
+    fputs(" using 'X_P_m':'Y_P_m':(-column('Z_P_m')) with lines title 'P'\n", gp);
+    return imd_gnuplot_close(gp, prefix, err);
+}

@@ -26,6 +26,14 @@ int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err);
 /* gnuplot on a pipe, already told how an imudrop stream reads (commas, '#'
  * lines are comments); NULL with err set when it cannot be run. */
 FILE *imd_gnuplot_open(imd_err *err);
+/* Write a + b (b may be NULL) as one gnuplot string literal: text from input (a
+ * title, a file's name) can then never be read as gnuplot commands. */
+void imd_gnuplot_string(FILE *gp, const char *a, const char *b);
+/* Figures like the seed's 2.2/2.3, 3.62/3.63: the Euler angles and attitude, the speeds of
+ * P and at the cp, the trajectory of P, from a stream of kin's or sim's columns (`data`),
+ * into PREFIX.angles.svg, PREFIX.speeds.svg, PREFIX.trajectory.svg. */
+imd_status imd_plot_kinematics(const char *data, const char *prefix, const char *title,
+                               imd_err *err);
 /* Close the pipe; IMD_EIO naming `target` (the picture) when gnuplot failed. */
 imd_status imd_gnuplot_close(FILE *gp, const char *target, imd_err *err);
 

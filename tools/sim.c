@@ -108,35 +108,6 @@ static int take_row(const imd_kin_state *s, const double *y, void *user)
     return failed;
 }
 
-/* Figures like the seed's 2.2/2.3 and 4.1/4.2: angles, speeds, the trajectory. */
-static imd_status plot(const char *data, const char *prefix, const char *title, imd_err *err)
-{
-    FILE *gp = imd_gnuplot_open(err);
-    if (!gp)
-        return err->status;
-    fprintf(gp, "set terminal svg size 1000,640 dynamic\nset key autotitle columnhead noenhanced\n"
-                "set grid\nset xlabel 'time t (s)'\n");
-    fprintf(gp, "set output '%s.angles.svg'\nset ylabel 'angle (deg)'\n"
-                "set title \"Euler angles and attitude: %s\" noenhanced\n"
-                "plot '%s' using 't_s':'phi_deg' with lines, '' using 't_s':'theta_deg' with "
-                "lines, '' using 't_s':'psi_deg' with lines, '' using 't_s':'attitude_deg' with "
-                "lines\n",
-            prefix, title, data);
-    fprintf(gp, "set output '%s.speeds.svg'\nset ylabel 'speed (m/s)'\n"
-                "set title \"Velocity of P in body axes and airspeed at the canopy cp: %s\" "
-                "noenhanced\n"
-                "plot '%s' using 't_s':'u_P_m_s' with lines, '' using 't_s':'v_P_m_s' with "
-                "lines, '' using 't_s':'w_P_m_s' with lines, '' using 't_s':'V_cp_m_s' with "
-                "lines\n",
-            prefix, title, data);
-    fprintf(gp, "set output '%s.trajectory.svg'\nset xlabel 'X (m)'\nset ylabel 'Y (m)'\n"
-                "set zlabel 'height, -Z (m)' rotate\nset view 60, 30\nset xyplane relative 0\n"
-                "set title \"Trajectory of P in inertial axes: %s\" noenhanced\n"
-                "splot '%s' using 'X_P_m':'Y_P_m':(-column('Z_P_m')) with lines title 'P'\n",
-            prefix, title, data);
-    return imd_gnuplot_close(gp, prefix, err);
-}
-
 /* --set's comma-separated assignments, one by one */
 static imd_status apply_sets(imd_model *m, const char *list, imd_err *err)
 {
@@ -256,7 +227,8 @@ int main(int argc, char **argv)
         fclose(copy_fp);
         copy_fp = NULL;
         if (!run)
-            run = plot(copy_path, imd_arg_str(&doc, &args, "plot"), model.name, &err);
+            run = imd_plot_kinematics(copy_path, imd_arg_str(&doc, &args, "plot"), model.name,
+                                      &err);
         remove(copy_path);
     }
     if (run)

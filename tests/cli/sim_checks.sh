@@ -14,6 +14,11 @@ case $1 in
 edit)
   edited "$2"; shift 2
   exec sim -m "$w/m.ini" "$@" ;;
+plot) # the pictures drawn, and a model's name (text from input) never run by gnuplot
+  edited "s|^name = .*|name = x\";system(\"touch $w/ran\");set title \"'y|"
+  sim -q -m "$w/m.ini" --until 2 --plot "$w/p'q" > /dev/null || exit 1
+  n=$(ls "$w"/p\'q.*.svg | wc -l)
+  [ -e "$w/ran" ] || echo "$n pictures, nothing run" ;;
 edit2) # two edits
   edited "$2" "$3"; shift 3
   exec sim -m "$w/m.ini" "$@" ;;
