@@ -25,7 +25,8 @@ void imd_track_free(imd_track *tr)
 
 static imd_status oom(imd_err *err)
 {
-    return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    return IMD_ENOMEM;
 }
 
 imd_status imd_track_from_table(imd_track *tr, const imd_table *t, imd_err *err)
@@ -122,6 +123,8 @@ static imd_status oscillation(const imd_track *tr, int k, double t0, double t1, 
 static imd_status resample(const imd_track *sim, int k, imd_comparison *c, const size_t *same,
                            imd_err *err)
 {
+    if (sim->n < 2)
+        return imd_err_set(err, IMD_EINPUT, sim->name, 0, "too few rows to compare");
     double *y = malloc(sim->n * sizeof *y);
     if (!y)
         return oom(err);
@@ -158,6 +161,9 @@ imd_status imd_compare_run(const imd_track *meas, const imd_track *sim, double t
                            double band, imd_comparison *c, imd_err *err)
 {
     memset(c, 0, sizeof *c);
+    if (meas->n < 2 || sim->n < 2) /* imd_track_from_table gives no fewer */
+        return imd_err_set(err, IMD_EINPUT, meas->n < 2 ? meas->name : sim->name, 0,
+                           "too few rows to compare");
     double lo = fmax(t0, fmax(meas->t[0], sim->t[0]));
     double hi = fmin(t1, fmin(meas->t[meas->n - 1], sim->t[sim->n - 1]));
     const double eps = 1e-9;
@@ -195,8 +201,8 @@ imd_status imd_compare_run(const imd_track *meas, const imd_track *sim, double t
         c->rms[k] = NAN;
         if (!meas->col[k] || !sim->col[k])
             continue;
-        c->measured[k] = malloc(c->n * sizeof **c->measured);
-        c->simulated[k] = malloc(c->n * sizeof **c->simulated);
+        c->measured[k] = malloc((c->n ? c->n : 1) * sizeof **c->measured);
+        c->simulated[k] = malloc((c->n ? c->n : 1) * sizeof **c->simulated);
         if (!c->measured[k] || !c->simulated[k]) {
             s = oom(err);
             break;
@@ -205,7 +211,7 @@ imd_status imd_compare_run(const imd_track *meas, const imd_track *sim, double t
         if ((s = resample(sim, k, c, same, err)))
             break;
         double sum = 0;
-        for (size_t i = 0; i < c->n; i++) {
+        for (size_t i = 0; i < c->n; i++) { /* resample filled every row */
             double d = c->simulated[k][i] - c->measured[k][i];
             d = imd_compare_wraps[k] ? wrap180(d) : d;
             sum += d * d;
