@@ -10,6 +10,7 @@ add_library(imudrop STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/imd_num_pow10.c
   imd_num.c
   imd_err.c
+  imd_buf.c
   imd_opt.c
   imd_stream.c
   imd_layout.c
