@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_buf.h"
+
 int imd_opt_index(const imd_tool_doc *doc, const char *name)
 {
     for (int i = 0; i < doc->nopts; i++)
@@ -28,27 +30,48 @@ static int find_letter(const imd_tool_doc *doc, char letter)
     return -1;
 }
 
-static void history_append(imd_args *args, const char *a, const char *b)
+/* The history as parsed so far: its failure (out of memory) is checked once, at the end. */
+static void history_append(imd_buf *history, const char *a)
 {
-    size_t used = strlen(args->history);
-    snprintf(args->history + used, sizeof args->history - used, "%s%s%s", used ? " " : "", a,
-             b ? b : "");
+    imd_buf_sep(history, " ");
+    imd_buf_puts(history, a);
 }
 
-static imd_status take(const imd_tool_doc *doc, imd_args *args, int i, const char *value)
+static void take(const imd_tool_doc *doc, imd_args *args, imd_buf *history, int i,
+                 const char *value)
 {
     args->value[i] = value ? value : "";
     args->count[i]++;
-    char opt[80];
-    snprintf(opt, sizeof opt, "--%s%s", doc->opts[i].name, value ? "=" : "");
-    history_append(args, opt, value);
-    return IMD_OK;
+    imd_buf_sep(history, " ");
+    imd_buf_printf(history, "--%s%s%s", doc->opts[i].name, value ? "=" : "", value ? value : "");
 }
+
+void imd_args_free(imd_args *args)
+{
+    free(args->history);
+    args->history = NULL;
+}
+
+static imd_status parse(const imd_tool_doc *doc, int argc, char **argv, imd_args *args,
+                        imd_buf *history, imd_err *err);
 
 imd_status imd_args_parse(const imd_tool_doc *doc, int argc, char **argv, imd_args *args,
                           imd_err *err)
 {
     memset(args, 0, sizeof *args);
+    imd_buf history = {0};
+    imd_status s = parse(doc, argc, argv, args, &history, err);
+    if (!s)
+        s = imd_buf_check(&history, "the history line", err);
+    if (!s && !(args->history = imd_buf_take(&history)))
+        s = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    imd_buf_free(&history);
+    return s;
+}
+
+static imd_status parse(const imd_tool_doc *doc, int argc, char **argv, imd_args *args,
+                        imd_buf *history, imd_err *err)
+{
     if (doc->nopts > IMD_OPT_MAX)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option table too large");
     int only_operands = 0;
@@ -58,12 +81,12 @@ imd_status imd_args_parse(const imd_tool_doc *doc, int argc, char **argv, imd_ar
             if (args->noperands == IMD_OPERAND_MAX)
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "too many operands");
             args->operand[args->noperands++] = a;
-            history_append(args, a, NULL);
+            history_append(history, a);
             continue;
         }
         if (strcmp(a, "--") == 0) {
             only_operands = 1;
-            history_append(args, "--", NULL); /* the history must re-run as given */
+            history_append(history, "--"); /* the history must re-run as given */
             continue;
         }
         if (a[1] == '-') {
@@ -81,11 +104,11 @@ imd_status imd_args_parse(const imd_tool_doc *doc, int argc, char **argv, imd_ar
                 if (eq)
                     return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s' takes no value",
                                        doc->opts[i].name);
-                take(doc, args, i, NULL);
+                take(doc, args, history, i, NULL);
             } else if (eq) {
-                take(doc, args, i, eq + 1);
+                take(doc, args, history, i, eq + 1);
             } else if (k + 1 < argc) {
-                take(doc, args, i, argv[++k]);
+                take(doc, args, history, i, argv[++k]);
             } else {
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s' needs a value %s",
                                    doc->opts[i].name, doc->opts[i].arg);
@@ -99,12 +122,12 @@ imd_status imd_args_parse(const imd_tool_doc *doc, int argc, char **argv, imd_ar
             if (i < 0)
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "unknown option '-%c'", *c);
             if (!doc->opts[i].arg) {
-                take(doc, args, i, NULL);
+                take(doc, args, history, i, NULL);
             } else if (c[1]) {
-                take(doc, args, i, c + 1);
+                take(doc, args, history, i, c + 1);
                 break;
             } else if (k + 1 < argc) {
-                take(doc, args, i, argv[++k]);
+                take(doc, args, history, i, argv[++k]);
             } else {
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '-%c' needs a value %s",
                                    *c, doc->opts[i].arg);

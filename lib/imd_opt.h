@@ -42,13 +42,16 @@ typedef struct imd_args {
     const char *operand[IMD_OPERAND_MAX];
     int noperands;
     int help, version, man;
-    char history[1024]; /* "--opt=value --flag operand", canonical, for the history line */
+    char *history; /* "--opt=value --flag operand", canonical, for the history line: whole,
+                      of any length (it must re-run the command); "" when nothing was given */
 } imd_args;
 
 /* Parse argv against the table.  Accepts --name=value, --name value, -x value,
- * -xvalue, -x, "--" and "-" (standard input) as an operand. */
+ * -xvalue, -x, "--" and "-" (standard input) as an operand.  The history is
+ * allocated: imd_args_free() after (on failure nothing is left to free). */
 imd_status imd_args_parse(const imd_tool_doc *doc, int argc, char **argv, imd_args *args,
                           imd_err *err);
+void imd_args_free(imd_args *args);
 
 /* Index of the option named `name` in the table; -1 if there is none. */
 int imd_opt_index(const imd_tool_doc *doc, const char *name);

@@ -460,3 +460,8 @@ imd_cli(compare_no_column 3 --one-line --stderr "no column 'u_P_m_s': not a stre
 imd_cli(compare_no_common 3 --one-line --stderr "no common time of two samples with" -- sh -c "${SIMB} --until 5 > $IMD_WORK/a && ${SIMB} --set initial_conditions.t_s=10 --until 15 > $IMD_WORK/b && compare $IMD_WORK/a $IMD_WORK/b")
 imd_cli(compare_missing_file 4 --one-line --stderr "cannot open" -- compare tests/data/nonexistent.csv tests/data/nonexistent.csv)
 imd_cli(compare_help 0 --stdout-has "Usage: compare [OPTION]... MEASURED SIMULATED" -- compare --help)
+
+# Hostile inputs (docs/quality.md, "Hostile inputs: memory, limits, ..."): each case failed on the code
+# before its fix.  Pipelines in tests/cli/hostile_checks.sh.
+set(HOSTILE sh tests/cli/hostile_checks.sh)
+imd_cli(hostile_long_history 0 --stdout-has re-runs -- ${HOSTILE} long_history)

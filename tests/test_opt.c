@@ -18,8 +18,10 @@ static const imd_tool_doc doc = {
     .opts = opts, .nopts = 4,
 };
 
+/* Parse into `a`, freeing what its last parse left. */
 static imd_status parse(imd_args *a, imd_err *err, int argc, ...)
 {
+    imd_args_free(a);
     char *argv[16] = {"tool"};
     va_list ap;
     va_start(ap, argc);
@@ -31,7 +33,7 @@ static imd_status parse(imd_args *a, imd_err *err, int argc, ...)
 
 static void test_parse(void)
 {
-    imd_args a;
+    imd_args a = {0};
     imd_err err = {0};
     CHECK_INT(parse(&a, &err, 8, "--layout=x.ini", "-r", "20", "-q", "in.lst", "--", "-odd"),
               IMD_OK);
@@ -63,11 +65,37 @@ static void test_parse(void)
     CHECK_STR(err.msg, "option '--rate' needs a value HZ");
     CHECK_INT(parse(&a, &err, 2, "--quiet=1"), IMD_EUSAGE);
     CHECK_INT(parse(&a, &err, 2, "--lay"), IMD_EUSAGE); /* no abbreviations */
+    imd_args_free(&a);
+}
+
+/* The history line is whole, however long the command: it must re-run it
+ * (it was cut at 1023 characters). */
+static void test_long_history(void)
+{
+    imd_args a = {0};
+    imd_err err = {0};
+    size_t n = 100000;
+    char *operand = malloc(n + 1), *layout = malloc(n + 10);
+    memset(operand, 'x', n);
+    operand[n] = '\0';
+    snprintf(layout, n + 10, "--layout=%s", operand);
+    char *want = malloc(2 * n + 32);
+    snprintf(want, 2 * n + 32, "%s --quiet %s", layout, operand);
+    CHECK_INT(parse(&a, &err, 4, layout, "-q", operand), IMD_OK);
+    CHECK_INT(strlen(a.history), strlen(want));
+    CHECK(strcmp(a.history, want) == 0);
+    free(want);
+    CHECK_INT(parse(&a, &err, 1), IMD_OK);
+    CHECK_STR(a.history, ""); /* nothing given */
+    imd_args_free(&a);
+    CHECK(a.history == NULL);
+    free(operand);
+    free(layout);
 }
 
 static void test_values(void)
 {
-    imd_args a;
+    imd_args a = {0};
     imd_err err = {0};
     double x = -1;
     long n = -1;
@@ -97,6 +125,7 @@ static void test_values(void)
     x = 7;
     CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_OK);
     CHECK_NEAR(x, 7, 0);
+    imd_args_free(&a);
 }
 
 static char *render(void (*write)(FILE *, const imd_tool_doc *))
@@ -142,6 +171,7 @@ int main(void)
 {
     test_parse();
     test_values();
+    test_long_history();
     test_help_and_man();
     return TEST_REPORT();
 }

@@ -149,5 +149,6 @@ done:
     imd_out_free(&out);
     imd_in_close(&in);
     imd_calib_free(&set);
+    imd_args_free(&args);
     return status;
 }

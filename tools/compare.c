@@ -324,5 +324,6 @@ done:
         imd_track_free(&track[w]);
         imd_table_free(&table[w]);
     }
+    imd_args_free(&args);
     return status;
 }

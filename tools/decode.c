@@ -163,5 +163,6 @@ done:
     imd_decode_free(&dec);
     if (in && in != stdin)
         fclose(in);
+    imd_args_free(&args);
     return status;
 }

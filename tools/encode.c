@@ -153,5 +153,6 @@ done:
     imd_in_close(&in);
     free(codes);
     free(ram);
+    imd_args_free(&args);
     return status;
 }

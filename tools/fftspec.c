@@ -356,5 +356,6 @@ done:
     imd_out_free(&out);
     imd_fftspec_free(&fs);
     fftw_cleanup();
+    imd_args_free(&args);
     return status;
 }

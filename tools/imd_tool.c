@@ -5,7 +5,7 @@
 
 #include <gsl/gsl_errno.h>
 
-int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args)
+static int start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args)
 {
     /* lib/ checks every GSL status itself; GSL's default handler would abort */
     gsl_set_error_handler_off();
@@ -42,6 +42,14 @@ int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *arg
         return IMD_EXIT_USAGE;
     }
     return -1;
+}
+
+int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args)
+{
+    int status = start(doc, argc, argv, args);
+    if (status >= 0)
+        imd_args_free(args); /* the tool returns at once: it will not */
+    return status;
 }
 
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err)

@@ -17,7 +17,8 @@
 
 /* Turn GSL's aborting error handler off, parse argv and check the operands
  * against doc->operand (one at most, or none).  Returns -1 when the tool should go on, else the exit code
- * (0 after --help, --version, --man; IMD_EXIT_USAGE after a bad command line). */
+ * (0 after --help, --version, --man; IMD_EXIT_USAGE after a bad command line).  When it
+ * returns -1 the tool owns `args` and calls imd_args_free() at its end. */
 int imd_tool_start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args);
 
 /* Print "tool: FILE:LINE: cause" and return the exit code of err->status. */

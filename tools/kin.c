@@ -310,5 +310,6 @@ done:
         free(cols[k]);
     free(times);
     imd_table_free(&table);
+    imd_args_free(&args);
     return status;
 }

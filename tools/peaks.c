@@ -179,5 +179,6 @@ done:
     free(t);
     free(x);
     imd_table_free(&table);
+    imd_args_free(&args);
     return status;
 }

@@ -250,5 +250,6 @@ done:
     }
     imd_out_free(&out);
     imd_model_free(&model);
+    imd_args_free(&args);
     return status;
 }

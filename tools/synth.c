@@ -175,5 +175,6 @@ done:
     free(ram);
     imd_synth_free(&truth);
     imd_calib_free(&set);
+    imd_args_free(&args);
     return status;
 }
