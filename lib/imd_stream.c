@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_buf.h"
 #include "imd_num.h"
 
 /* ---- writing ---------------------------------------------------------------------------- */
@@ -34,7 +35,7 @@ void imd_out_free(imd_out *out)
 
 static void drain(imd_out *out)
 {
-    if (out->len && fwrite(out->buf, 1, out->len, out->fp) != out->len)
+    if (out->len && !out->refused.status && fwrite(out->buf, 1, out->len, out->fp) != out->len)
         out->failed = 1;
     out->len = 0;
 }
@@ -44,6 +45,8 @@ static void put(imd_out *out, const char *s, size_t n)
     if (out->len + n > out->cap)
         drain(out);
     if (n > out->cap) {
+        if (out->refused.status)
+            return;
         if (fwrite(s, 1, n, out->fp) != n)
             out->failed = 1;
         return;
@@ -67,27 +70,30 @@ void imd_out_line(imd_out *out, const char *text)
 
 void imd_out_meta(imd_out *out, const char *key, const char *fmt, ...)
 {
-    char value[4096];
+    imd_buf value = {0}; /* a value of any length, whole */
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(value, sizeof value, fmt, ap);
+    imd_buf_vprintf(&value, fmt, ap);
     va_end(ap);
+    if (value.failed)
+        out->failed = out->oom = 1;
     put(out, "#@ ", 3);
     put(out, key, strlen(key));
-    if (value[0]) {
+    if (value.len) {
         put_char(out, ' ');
-        put(out, value, strlen(value));
+        put(out, value.s, value.len);
     }
     put_char(out, '\n');
+    imd_buf_free(&value);
 }
 
 void imd_out_history(imd_out *out, const char *tool, const char *version, const char *args,
                      const char *summary)
 {
-    char line[4096];
-    snprintf(line, sizeof line, "# %s %s | %s | %s", tool, version, args && *args ? args : "-",
-             summary && *summary ? summary : "-");
-    imd_out_line(out, line);
+    const char *parts[] = {"# ", tool, " ", version, " | ", args && *args ? args : "-", " | ",
+                           summary && *summary ? summary : "-", "\n"};
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
+        put(out, parts[i], strlen(parts[i]));
 }
 
 static void separator(imd_out *out)
@@ -98,6 +104,24 @@ static void separator(imd_out *out)
 
 void imd_out_header(imd_out *out, const char *const *names, size_t n)
 {
+    int oom;
+    const char *twice = imd_names_repeated(names, n, &oom);
+    for (size_t i = 0; i < n && !twice; i++)
+        if (!names[i][0])
+            twice = names[i];
+    if (oom) {
+        out->failed = out->oom = 1;
+    } else if (twice) {
+        if (twice[0])
+            imd_err_set(&out->refused, IMD_EINPUT, NULL, 0,
+                        "the output's header would name column '%s' twice: a stream's names "
+                        "are unique",
+                        twice);
+        else
+            imd_err_set(&out->refused, IMD_EINPUT, NULL, 0,
+                        "the output's header would have a column with no name");
+        out->len = 0; /* nothing of this stream is written */
+    }
     for (size_t i = 0; i < n; i++)
         imd_out_text(out, names[i]);
     imd_out_end_row(out);
@@ -201,7 +225,7 @@ void imd_out_text(imd_out *out, const char *text)
     size_t n = strlen(text);
     if (strpbrk(text, ",\"\r\n") || (n && (text[0] == ' ' || text[n - 1] == ' '))) {
         drain(out);
-        if (csv_fwrite(out->fp, text, n) != 0)
+        if (!out->refused.status && csv_fwrite(out->fp, text, n) != 0)
             out->failed = 1;
     } else {
         put(out, text, n);
@@ -217,8 +241,12 @@ void imd_out_end_row(imd_out *out)
 imd_status imd_out_flush(imd_out *out, imd_err *err)
 {
     drain(out);
+    if (out->refused.status)
+        return imd_err_set(err, out->refused.status, NULL, 0, "%s", out->refused.msg);
     if (fflush(out->fp) != 0 || ferror(out->fp))
         out->failed = 1;
+    if (out->oom)
+        return imd_err_set(err, IMD_ENOMEM, out->name, 0, "out of memory");
     if (out->failed)
         return imd_err_set(err, IMD_EIO, out->name, 0, "write failed: %s",
                            errno ? strerror(errno) : "error");
@@ -227,10 +255,17 @@ imd_status imd_out_flush(imd_out *out, imd_err *err)
 
 /* ---- reading ---------------------------------------------------------------------------- */
 
+enum { IN_CHUNK = 1 << 16 };
+
 typedef struct reader {
     struct csv_parser csv;
-    char *line;
-    size_t line_cap;
+    char *chunk; /* the input, read a chunk at a time */
+    size_t pos, end;
+    int eof;
+    imd_buf line;    /* the current line, at most IMD_STREAM_LINE_MAX bytes */
+    int have_line;   /* `line` is read and not yet used (the header's first line) */
+    size_t provenance; /* bytes of the leading '#' lines */
+    size_t comments_cap, meta_cap;
     char *arena; /* the current row's cells, each NUL-terminated */
     size_t arena_len, arena_cap;
     size_t *offsets;
@@ -287,14 +322,20 @@ static char *dup_string(const char *s, size_t n)
     return d;
 }
 
-static int push(void *array_ptr, size_t *n, size_t elem, const void *item)
+/* Append one item to a growing array (geometric, so that many '#' lines
+ * cost linear time). */
+static int push(void *array_ptr, size_t *n, size_t *cap, size_t elem, const void *item)
 {
     char **array = array_ptr;
-    char *grown = realloc(*array, (*n + 1) * elem);
-    if (!grown)
-        return -1;
-    memcpy(grown + *n * elem, item, elem);
-    *array = grown;
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 16;
+        char *grown = realloc(*array, c * elem);
+        if (!grown)
+            return -1;
+        *array = grown;
+        *cap = c;
+    }
+    memcpy(*array + *n * elem, item, elem);
     (*n)++;
     return 0;
 }
@@ -307,8 +348,9 @@ static void strip_eol(char *s, ssize_t *n)
 
 static int add_comment(imd_in *in, const char *text, size_t n)
 {
+    reader *r = in->priv;
     char *copy = dup_string(text, n);
-    if (!copy || push(&in->comments, &in->ncomments, sizeof copy, &copy) != 0) {
+    if (!copy || push(&in->comments, &in->ncomments, &r->comments_cap, sizeof copy, &copy) != 0) {
         free(copy);
         return -1;
     }
@@ -322,13 +364,63 @@ static int add_comment(imd_in *in, const char *text, size_t n)
         while (vlen && (v[vlen - 1] == ' ' || v[vlen - 1] == '\t'))
             vlen--;
         imd_meta m = {dup_string(k, klen), dup_string(v, vlen)};
-        if (!m.key || !m.value || push(&in->meta, &in->nmeta, sizeof m, &m) != 0) {
+        if (!m.key || !m.value || push(&in->meta, &in->nmeta, &r->meta_cap, sizeof m, &m) != 0) {
             free(m.key);
             free(m.value);
             return -1;
         }
     }
     return 0;
+}
+
+/* The next line into r->line, its LF kept: 1, 0 at the end of the input, -1
+ * on error.  A line is refused as soon as it holds a NUL byte or grows past
+ * IMD_STREAM_LINE_MAX, so that an endless input (/dev/zero, a file with no
+ * newline) costs at most that much memory. */
+static int next_line(imd_in *in, imd_err *err)
+{
+    reader *r = in->priv;
+    if (r->have_line) {
+        r->have_line = 0;
+        return 1;
+    }
+    imd_buf_reset(&r->line);
+    for (;;) {
+        if (r->pos == r->end) {
+            if (r->eof)
+                break;
+            r->pos = 0;
+            r->end = fread(r->chunk, 1, IN_CHUNK, in->fp);
+            if (r->end == 0) {
+                if (ferror(in->fp))
+                    return imd_err_set(err, IMD_EIO, in->name, in->line + 1, "read failed: %s",
+                                       strerror(errno)), -1;
+                r->eof = 1;
+                break;
+            }
+        }
+        const char *p = r->chunk + r->pos;
+        const char *nl = memchr(p, '\n', r->end - r->pos);
+        size_t n = nl ? (size_t)(nl - p) + 1 : r->end - r->pos;
+        if (memchr(p, '\0', n))
+            return imd_err_set(err, IMD_EINPUT, in->name, in->line + 1,
+                               "NUL byte: this is not a text stream"), -1;
+        if (imd_buf_add(&r->line, p, n) != 0)
+            return r->line.failed == IMD_BUF_TOO_LONG
+                       ? imd_err_set(err, IMD_EINPUT, in->name, in->line + 1,
+                                     "line longer than %d MiB: not a stream line (the limit "
+                                     "is in docs/formats.md)",
+                                     IMD_STREAM_LINE_MAX >> 20)
+                       : imd_err_set(err, IMD_ENOMEM, in->name, in->line + 1, "out of memory"),
+                   -1;
+        r->pos += n;
+        if (nl)
+            break;
+    }
+    if (r->line.len == 0)
+        return 0;
+    in->line++;
+    return 1;
 }
 
 /* Collect the cells of one CSV row, reading as many lines as it spans.
@@ -340,30 +432,34 @@ static int read_row(imd_in *in, imd_err *err)
     r->noffsets = 0;
     r->row_done = 0;
     in->row_line = 0;
+    size_t row_bytes = 0;
     for (;;) {
-        ssize_t n = getline(&r->line, &r->line_cap, in->fp);
-        if (n < 0) {
-            if (ferror(in->fp))
-                return imd_err_set(err, IMD_EIO, in->name, in->line, "read failed: %s",
-                                   strerror(errno)), -1;
+        int got = next_line(in, err);
+        if (got < 0)
+            return -1;
+        if (got == 0) {
             if (csv_fini(&r->csv, on_cell, on_row, r) != 0)
                 return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
                                    "unterminated quoted cell"), -1;
             break;
         }
-        in->line++;
-        if (memchr(r->line, '\0', (size_t)n))
-            return imd_err_set(err, IMD_EINPUT, in->name, in->line,
-                               "NUL byte: this is not a text stream"), -1;
+        const char *line = r->line.s;
+        size_t n = r->line.len;
         if (!in->row_line) {
             /* between rows: a '#' line is a comment, a blank line is nothing */
-            if (r->line[0] == '#')
+            if (line[0] == '#')
                 continue;
-            if (strspn(r->line, " \t\r\n") == (size_t)n)
+            if (strspn(line, " \t\r\n") == n)
                 continue;
             in->row_line = in->line;
         }
-        if (csv_parse(&r->csv, r->line, (size_t)n, on_cell, on_row, r) != (size_t)n)
+        row_bytes += n; /* a quoted cell may span lines: the row has the line's limit */
+        if (row_bytes > IMD_STREAM_LINE_MAX)
+            return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                               "row longer than %d MiB: not a stream row (the limit is in "
+                               "docs/formats.md)",
+                               IMD_STREAM_LINE_MAX >> 20), -1;
+        if (csv_parse(&r->csv, line, n, on_cell, on_row, r) != n)
             return imd_err_set(err, IMD_EINPUT, in->name, in->line, "malformed CSV: %s",
                                csv_strerror(csv_error(&r->csv))), -1;
         if (r->oom)
@@ -403,36 +499,81 @@ imd_status imd_in_open_file(imd_in *in, FILE *fp, const char *name, imd_err *err
     memset(in, 0, sizeof *in);
     snprintf(in->name, sizeof in->name, "%s", name);
     reader *r = calloc(1, sizeof *r);
-    if (!r)
+    if (r)
+        r->chunk = malloc(IN_CHUNK);
+    if (!r || !r->chunk) {
+        free(r);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
+    imd_buf_init(&r->line, IMD_STREAM_LINE_MAX);
     in->priv = r;
     if (csv_init(&r->csv, CSV_APPEND_NULL | CSV_STRICT | CSV_STRICT_FINI) != 0) {
         imd_in_close(in);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
+    /* libcsv grows a cell's buffer by one block at a time (128 bytes by default): a cell of
+     * megabytes would be copied over and over (quadratic) */
+    csv_set_blk_size(&r->csv, 1 << 16);
     in->fp = fp;
     return in_start(in, err);
 }
 
+static int by_name(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+const char *imd_names_repeated(const char *const *names, size_t n, int *oom)
+{
+    *oom = 0;
+    if (n < 2)
+        return NULL;
+    const char **sorted = malloc(n * sizeof *sorted);
+    if (!sorted) {
+        *oom = 1;
+        return NULL;
+    }
+    memcpy(sorted, names, n * sizeof *sorted);
+    qsort(sorted, n, sizeof *sorted, by_name); /* n log n: a header may have 100,000 names */
+    const char *twice = NULL;
+    for (size_t i = 1; i < n && !twice; i++)
+        if (strcmp(sorted[i - 1], sorted[i]) == 0)
+            twice = sorted[i];
+    free(sorted);
+    return twice;
+}
+
 static imd_status in_start(imd_in *in, imd_err *err)
 {
+    imd_err local;
+    if (!err) /* "err may be NULL": the status below is read from it */
+        err = &local;
     reader *r = in->priv;
     /* the leading '#' lines: provenance and metadata */
-    int c;
-    while ((c = getc(in->fp)) == '#') {
-        ungetc(c, in->fp);
-        ssize_t n = getline(&r->line, &r->line_cap, in->fp);
-        in->line++;
-        strip_eol(r->line, &n);
-        if (add_comment(in, r->line, (size_t)n) != 0) {
+    int got;
+    while ((got = next_line(in, err)) > 0) {
+        if (r->line.s[0] != '#') {
+            r->have_line = 1; /* the header's first line: read_row takes it */
+            break;
+        }
+        ssize_t n = (ssize_t)r->line.len;
+        strip_eol(r->line.s, &n);
+        r->provenance += (size_t)n;
+        if (r->provenance > IMD_STREAM_PROVENANCE_MAX) {
+            imd_status s = imd_err_set(err, IMD_EINPUT, in->name, in->line,
+                                       "more than %d MiB of '#' lines: not a stream's "
+                                       "provenance (the limit is in docs/formats.md)",
+                                       IMD_STREAM_PROVENANCE_MAX >> 20);
+            imd_in_close(in);
+            return s;
+        }
+        if (add_comment(in, r->line.s, (size_t)n) != 0) {
             imd_in_close(in);
             return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         }
     }
-    if (c != EOF)
-        ungetc(c, in->fp);
-
-    int got = read_row(in, err);
+    if (got >= 0)
+        got = read_row(in, err);
     if (got <= 0) {
         imd_status s = got < 0 ? err->status
                                : imd_err_set(err, IMD_EINPUT, in->name, in->line,
@@ -463,18 +604,20 @@ static imd_status in_start(imd_in *in, imd_err *err)
             imd_in_close(in);
             return s;
         }
-        for (size_t j = 0; j < i; j++)
-            if (strcmp(in->cols[j], name) == 0) {
-                imd_status s = imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                                           "header row: column '%s' appears twice", name);
-                imd_in_close(in);
-                return s;
-            }
         in->cols[i] = dup_string(name, strlen(name));
         if (!in->cols[i]) {
             imd_in_close(in);
             return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         }
+    }
+    int oom;
+    const char *twice = imd_names_repeated((const char *const *)in->cols, in->ncols, &oom);
+    if (twice || oom) {
+        imd_status s = oom ? imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory")
+                           : imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                                         "header row: column '%s' appears twice", twice);
+        imd_in_close(in);
+        return s;
     }
     in->fields = calloc(in->ncols, sizeof *in->fields);
     if (!in->fields) {
@@ -506,7 +649,8 @@ void imd_in_close(imd_in *in)
     reader *r = in->priv;
     if (r) {
         csv_free(&r->csv);
-        free(r->line);
+        free(r->chunk);
+        imd_buf_free(&r->line);
         free(r->arena);
         free(r->offsets);
         free(r);

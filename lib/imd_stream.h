@@ -26,6 +26,9 @@ typedef struct imd_out {
     size_t len, cap;
     int fields_in_row;
     int failed; /* a write failed; reported by imd_out_flush */
+    int oom;    /* ... because memory ran out */
+    imd_err refused; /* a stream the format forbids (a repeated column name): status set,
+                        nothing more is written, imd_out_flush reports it */
     /* imd_out_time's last value, so that the next frame's time is one addition */
     uint64_t time_k, time_whole, time_frac, time_step, time_scale;
     double time_rate;
@@ -42,6 +45,9 @@ void imd_out_meta(imd_out *out, const char *key, const char *fmt, ...)
 /* "# TOOL VERSION | ARGS | SUMMARY": the one history line a tool appends. */
 void imd_out_history(imd_out *out, const char *tool, const char *version, const char *args,
                      const char *summary);
+/* The header row.  Writing is strict: an empty or repeated name is refused
+ * (out->refused, IMD_EINPUT: the names come from the input or options) and
+ * nothing of the stream is written after. */
 void imd_out_header(imd_out *out, const char *const *names, size_t n);
 
 void imd_out_int(imd_out *out, long value);
@@ -56,13 +62,23 @@ void imd_out_missing(imd_out *out);
 void imd_out_text(imd_out *out, const char *text);
 void imd_out_end_row(imd_out *out);
 
-/* Write what is buffered; IMD_EIO if anything failed on the way. */
+/* Write what is buffered; IMD_EIO if anything failed on the way (IMD_ENOMEM
+ * when memory ran out), or the refusal of a header. */
 imd_status imd_out_flush(imd_out *out, imd_err *err);
 
 /* "%.15g" when that reads back as `value`, else "%.17g"; returns the length. */
 int imd_format_double(char *buf, size_t size, double value);
 
 /* ---- reading ---------------------------------------------------------------------------- */
+
+/* Limits of what is read as a stream (docs/formats.md).  A line (or a row
+ * spanning lines in quotes) holds at most IMD_STREAM_LINE_MAX bytes: a
+ * command line is shorter (Linux's ARG_MAX is 2 MiB), so every history
+ * line a tool writes reads back.  The leading '#' lines hold at most
+ * IMD_STREAM_PROVENANCE_MAX bytes in all.  Past either, the input is
+ * refused at once, without reading on. */
+#define IMD_STREAM_LINE_MAX (4 << 20)
+#define IMD_STREAM_PROVENANCE_MAX (16 << 20)
 
 typedef struct imd_meta {
     char *key;
@@ -95,6 +111,10 @@ void imd_in_close(imd_in *in);
 
 /* Next data row: 1 when a row is ready, 0 at the end, -1 on error (err filled). */
 int imd_in_row(imd_in *in, imd_err *err);
+
+/* A name that appears twice among names[0..n) (n log n), or NULL; *oom set
+ * when the check ran out of memory. */
+const char *imd_names_repeated(const char *const *names, size_t n, int *oom);
 
 /* Column index of `name`, or -1. */
 int imd_in_col(const imd_in *in, const char *name);

@@ -241,6 +241,145 @@ static void test_codes(void)
     CHECK(strncmp(a, "1,,0,1,2,3,4,5,6\n1,7,8,9,10,", 28) == 0);
     free(a);
     free(b);
+/* A file of `n` bytes: `head`, then `fill` repeated. */
+static const char *write_big(const char *name, const char *head, char fill, size_t n)
+{
+    const char *path = write_file(name, "");
+    FILE *fp = fopen(path, "wb");
+    fputs(head, fp);
+    for (size_t i = strlen(head); i < n; i++)
+        putc(fill, fp);
+    fclose(fp);
+    return path;
+}
+
+static imd_status open_status(const char *path, imd_err *err)
+{
+    imd_in in;
+    imd_status s = imd_in_open(&in, path, err);
+    if (!s) {
+        int r;
+        while ((r = imd_in_row(&in, err)) > 0)
+            ;
+        s = r < 0 ? err->status : IMD_OK;
+        imd_in_close(&in);
+    }
+    return s;
+}
+
+/* Endless and enormous inputs are refused at once, within the stated limits
+ * (docs/formats.md), not read on into memory. */
+static void test_limits(void)
+{
+    imd_err err = {0};
+    /* /dev/zero: the first NUL byte, line 1 (getline grew without end) */
+    CHECK_INT(open_status("/dev/zero", &err), IMD_EINPUT);
+    CHECK_INT(err.line, 1);
+    CHECK(strstr(err.msg, "NUL byte") != NULL);
+    /* a line one byte over the limit, and no newline */
+    const char *path = write_big("imd_test_long.csv", "t_s,", 'a', IMD_STREAM_LINE_MAX + 1);
+    CHECK_INT(open_status(path, &err), IMD_EINPUT);
+    CHECK_INT(err.line, 1);
+    CHECK(strstr(err.msg, "line longer than 4 MiB") != NULL);
+    /* exactly at the limit (its newline included) it is a line */
+    path = write_big("imd_test_long.csv", "t_s,", 'a', IMD_STREAM_LINE_MAX - 1);
+    FILE *fp = fopen(path, "ab");
+    fputs("\n1,2\n", fp);
+    fclose(fp);
+    CHECK_INT(open_status(path, &err), IMD_OK);
+    /* a quoted cell spanning lines: the row has the same limit */
+    path = write_big("imd_test_long.csv", "t_s,a\n1,\"", '\n', IMD_STREAM_LINE_MAX + 100);
+    CHECK_INT(open_status(path, &err), IMD_EINPUT);
+    CHECK_INT(err.line, 2);
+    CHECK(strstr(err.msg, "row longer than 4 MiB") != NULL);
+    /* the provenance */
+    path = write_big("imd_test_long.csv", "", '#', 0);
+    fp = fopen(path, "wb");
+    for (size_t n = 0; n <= IMD_STREAM_PROVENANCE_MAX; n += 98) /* 98 bytes without the LF */
+        fprintf(fp, "#@ key %091d\n", 0);
+    fputs("t_s,a\n0,1\n", fp);
+    fclose(fp);
+    CHECK_INT(open_status(path, &err), IMD_EINPUT);
+    CHECK(strstr(err.msg, "more than 16 MiB of '#' lines") != NULL);
+    remove(path);
+}
+
+/* 100,000 columns open in n log n (the pairwise check of the names took
+ * 27 s), and a name repeated among them is still found. */
+static void test_wide(void)
+{
+    const char *path = write_file("imd_test_wide.csv", "");
+    FILE *fp = fopen(path, "wb");
+    fputs("t_s", fp);
+    for (int i = 0; i < 100000; i++)
+        fprintf(fp, ",c%d_m", i);
+    fputs("\n0", fp);
+    for (int i = 0; i < 100000; i++)
+        fputs(",1", fp);
+    fputs("\n", fp);
+    fclose(fp);
+    imd_in in;
+    imd_err err = {0};
+    CHECK_INT(imd_in_open(&in, path, &err), IMD_OK);
+    CHECK_INT(in.ncols, 100001);
+    CHECK_INT(imd_in_col(&in, "c99999_m"), 100000);
+    CHECK_INT(imd_in_row(&in, &err), 1);
+    imd_in_close(&in);
+    fp = fopen(path, "wb");
+    fputs("t_s", fp);
+    for (int i = 0; i < 100000; i++)
+        fprintf(fp, ",c%d_m", i == 99999 ? 17 : i);
+    fputs("\n", fp);
+    fclose(fp);
+    CHECK_INT(imd_in_open(&in, path, &err), IMD_EINPUT);
+    CHECK_STR(err.msg, "header row: column 'c17_m' appears twice");
+    remove(path);
+}
+
+static char long_text[20001];
+
+static void fill_long(imd_out *out)
+{
+    imd_out_meta(out, "title", "%s", long_text);
+    imd_out_history(out, "tool", "1", long_text, "summary");
+    const char *cols[] = {"t_s", long_text};
+    imd_out_header(out, cols, 2);
+}
+
+static void fill_repeated(imd_out *out)
+{
+    imd_out_line(out, "# provenance");
+    const char *cols[] = {"t_s", "p_rad_s", "q_rad_s", "p_rad_s"};
+    imd_out_header(out, cols, 4);
+    imd_out_int(out, 1);
+    imd_out_end_row(out);
+}
+
+/* Metadata, history and names of any length are written whole (metadata
+ * and history were cut at 4095 characters); a header that repeats a name is
+ * refused, and nothing of that stream is written. */
+static void test_write_strict(void)
+{
+    memset(long_text, 'x', sizeof long_text - 1);
+    size_t len;
+    char *s = write_to_string(fill_long, &len);
+    /* "#@ title X\n", "# tool 1 | X | summary\n", "t_s,X\n" */
+    CHECK_INT(len, 3 * (sizeof long_text - 1) + 10 + 22 + 5);
+    CHECK(strncmp(s, "#@ title xxx", 12) == 0);
+    free(s);
+
+    char *buf = NULL;
+    FILE *fp = open_memstream(&buf, &len);
+    imd_out out;
+    imd_err err = {0};
+    imd_out_init(&out, fp, "memory", NULL);
+    fill_repeated(&out);
+    CHECK_INT(imd_out_flush(&out, &err), IMD_EINPUT);
+    CHECK(strstr(err.msg, "column 'p_rad_s' twice") != NULL);
+    imd_out_free(&out);
+    fclose(fp);
+    CHECK_INT(len, 0);
+    free(buf);
 }
 
 int main(void)
@@ -251,5 +390,8 @@ int main(void)
     test_time_round_trip();
     test_read();
     test_read_errors();
+    test_limits();
+    test_wide();
+    test_write_strict();
     return TEST_REPORT();
 }

@@ -13,5 +13,11 @@ long_history) # a 1400-character operand: the history line holds it whole and re
   [ "$args" = "--quiet --layout=tests/data/tiny-layout.ini $p" ] || { echo "history: $args"; exit 1; }
   # shellcheck disable=SC2086 # the history's words, as written
   decode $args > "$IMD_WORK/b" && cmp -s "$IMD_WORK/a" "$IMD_WORK/b" && echo "re-runs" ;;
+wide) # 100,000 columns: read in n log n (27 s before), one of them analysed
+  awk 'BEGIN { n = 100000; printf "t_s"; for (i = 0; i < n; i++) printf ",c%d_m", i; print ""
+    for (k = 0; k < 4; k++) { printf "%g", k / 10; for (i = 0; i < n; i++) printf ",%d", (i + k) % 3; print "" } }' |
+    fftspec -q -c c99999_m | grep -v '^#' ;;
+long_line) # 10 MB without a newline: refused at 4 MiB, not read whole into memory
+  head -c 10000000 /dev/zero | tr '\0' a | fftspec ;;
 *) echo "hostile_checks.sh: no case $1"; exit 2 ;;
 esac
