@@ -218,6 +218,7 @@ static imd_status check_columns(const imd_calib_set *set, imd_err *err)
 
 imd_status imd_calib_read(imd_calib_set *set, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(set, 0, sizeof *set);
     snprintf(set->path, sizeof set->path, "%s", path);
     set_ctx ctx = {.set = set, .err = err};
@@ -449,6 +450,7 @@ static imd_status read_flags(const imd_in *in, int col, const imd_channel_map *m
 imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, const char *channel,
                                 double *volts, long *n, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     imd_in in;
     imd_channel_map map;
     /* a device never ends (/dev/zero was read into memory for ever) */
@@ -598,6 +600,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
                             imd_out *out, imd_direction_rule rule, imd_calib_stats *stats,
                             imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(stats, 0, sizeof *stats);
     calib_run r = {.set = set, .map = map, .out = out, .stats = stats};
     const int nch = map->n;

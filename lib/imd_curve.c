@@ -229,6 +229,7 @@ static double median_step(const point *p, size_t n)
 
 imd_status imd_curve_read(imd_curve *c, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(c, 0, sizeof *c);
     snprintf(c->path, sizeof c->path, "%s", path);
     imd_in in;

@@ -37,9 +37,18 @@ typedef struct imd_err {
 
 /* Record a failure and return its status, so that callers can write
  * `return imd_err_set(err, IMD_EINPUT, path, line, "fmt", ...);`.
- * err may be NULL, file may be NULL. */
+ * err may be NULL, file may be NULL.
+ *
+ * "err may be NULL" holds for every function of the library that takes an
+ * imd_err: one that reads err->status after a failed call begins with
+ * IMD_ERR_NONNULL(err), which puts one of its own in place of a NULL. */
 imd_status imd_err_set(imd_err *err, imd_status status, const char *file, long line,
                        const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+
+#define IMD_ERR_NONNULL(err)                                                                   \
+    imd_err err##_own;                                                                         \
+    if (!(err))                                                                                \
+    (err) = &err##_own
 
 /* "FILE:LINE: cause", "FILE: cause" or "cause", into buf. */
 const char *imd_err_format(const imd_err *err, char *buf, size_t size);

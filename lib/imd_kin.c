@@ -173,6 +173,7 @@ static int handle(void *user, const char *section, const char *name, const char 
 
 imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(c, 0, sizeof *c);
     c->F1 = c->F2 = 1;
     c->t_sub = -1;

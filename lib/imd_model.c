@@ -49,6 +49,7 @@ static int grow(double **a, size_t cap)
 
 imd_status imd_canopy_read(imd_canopy_table *t, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(t, 0, sizeof *t);
     imd_in in;
     imd_status s = imd_in_open(&in, path, err);
@@ -335,6 +336,7 @@ static int handle(void *user, const char *section, const char *name, const char 
 /* Parse `path` into the groups given; IMD_OK when every line was a known key. */
 static imd_status parse(reader *r, const char *path, const char *what, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     r->path = path;
     r->err = err;
     int rc = imd_ini_parse(path, handle, r, &r->line);
@@ -459,6 +461,7 @@ static imd_status load_table(imd_model *m, imd_err *err)
 
 imd_status imd_model_set(imd_model *m, const char *assignment, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     const char *dot = strchr(assignment, '.'), *eq = strchr(assignment, '=');
     if (!dot || !eq || dot > eq)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0, "'%s' is not SECTION.KEY=VALUE", assignment);

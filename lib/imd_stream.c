@@ -545,9 +545,7 @@ const char *imd_names_repeated(const char *const *names, size_t n, int *oom)
 
 static imd_status in_start(imd_in *in, imd_err *err)
 {
-    imd_err local;
-    if (!err) /* "err may be NULL": the status below is read from it */
-        err = &local;
+    IMD_ERR_NONNULL(err);
     reader *r = in->priv;
     /* the leading '#' lines: provenance and metadata */
     int got;

@@ -93,6 +93,7 @@ static int handle(void *user, const char *section, const char *name, const char 
 
 imd_status imd_synth_config_read(imd_synth_config *c, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(c, 0, sizeof *c);
     c->motion.descent_tau = 1;
     ctx x = {c, path, 0, err, 0};

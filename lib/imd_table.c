@@ -24,6 +24,7 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
 
 imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(t, 0, sizeof *t);
     imd_status s = imd_in_open(&t->in, path, err);
     if (s)
