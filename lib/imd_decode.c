@@ -22,8 +22,11 @@ imd_status imd_decode_read(imd_decode *dec, const imd_layout *layout, int fault_
         if ((s = imd_tape_feed(&dec->tape, chunk, n, err)) != IMD_OK)
             break;
     free(chunk);
-    if (s)
+    if (s) {
+        if (err && !err->file[0]) /* the tape's limits: name the listing */
+            snprintf(err->file, sizeof err->file, "%s", name);
         return s;
+    }
     if (ferror(in))
         return imd_err_set(err, IMD_EIO, name, 0, "read failed");
     if ((s = imd_tape_finish(&dec->tape, err)) != IMD_OK)
@@ -95,12 +98,21 @@ void imd_decode_summary(const imd_decode *dec, char *buf, size_t size)
              dec->readings_suspect, total_corrections(dec));
 }
 
-static void write_ranges(imd_out *out, const char *key, const imd_range_list *list)
+/* "#@ key TEXT", and the buffer emptied for the next list; an allocation
+ * that failed on the way is the stream's failure (imd_out_flush says so). */
+static void write_list(imd_out *out, const char *key, imd_buf *b)
 {
-    char ranges[3000];
-    imd_range_list_format(list, ranges, sizeof ranges, 100);
-    imd_out_meta(out, key, "%llu%s%s", (unsigned long long)list->total, list->n ? " " : "",
-                 ranges);
+    if (b->failed)
+        out->failed = out->oom = 1;
+    imd_out_meta(out, key, "%s", imd_buf_str(b));
+    imd_buf_reset(b);
+}
+
+static void write_ranges(imd_out *out, const char *key, const imd_range_list *list, imd_buf *b)
+{
+    imd_buf_printf(b, "%llu", (unsigned long long)list->total);
+    imd_range_list_format(list, b, 100);
+    write_list(out, key, b);
 }
 
 void imd_flags_format(const imd_layout *L, const int *flags, char *buf, size_t size)
@@ -131,70 +143,75 @@ void imd_decode_write(const imd_decode *dec, imd_out *out, const char *source)
 {
     const imd_layout *L = dec->layout;
     const imd_tape *t = &dec->tape;
-    char list[3000];
-    size_t n = 0;
+    imd_buf list = {0};
 
     imd_out_meta(out, "source", "%s", source);
-    if (t->title[0])
+    if (t->title)
         imd_out_meta(out, "title", "%s", t->title);
     imd_out_meta(out, "rate_hz", "%.17g", L->rate_hz);
     imd_out_meta(out, "adc_bits", "%d", L->adc_bits);
+    for (int c = 0; c < L->nchannels; c++) {
+        imd_buf_sep(&list, " ");
+        imd_buf_puts(&list, L->channel[c]);
+    }
+    write_list(out, "channels", &list);
     for (int c = 0; c < L->nchannels; c++)
-        n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", c ? " " : "", L->channel[c]);
-    imd_out_meta(out, "channels", "%s", list);
-    n = 0;
-    for (int c = 0; c < L->nchannels; c++)
-        n += (size_t)snprintf(list + n, sizeof list - n, "%s%d", c ? " " : "", L->mux[c]);
-    imd_out_meta(out, "mux", "%s", list);
+        imd_buf_printf(&list, "%s%d", c ? " " : "", L->mux[c]);
+    write_list(out, "mux", &list);
 
-    n = 0;
     for (int i = 0; i < L->nreserved; i++)
-        n += (size_t)snprintf(list + n, sizeof list - n, "%s0x%04llX-0x%04llX", i ? " " : "",
-                              (unsigned long long)L->reserved[i].first,
-                              (unsigned long long)L->reserved[i].last);
-    imd_out_meta(out, "decode.reserved", "%s", L->nreserved ? list : "none");
+        imd_buf_printf(&list, "%s0x%04llX-0x%04llX", i ? " " : "",
+                       (unsigned long long)L->reserved[i].first,
+                       (unsigned long long)L->reserved[i].last);
+    if (!L->nreserved)
+        imd_buf_puts(&list, "none");
+    write_list(out, "decode.reserved", &list);
     imd_out_meta(out, "decode.lines_read", "%ld", t->lines);
     imd_out_meta(out, "decode.data_lines", "%ld", t->data_lines);
     imd_out_meta(out, "decode.noise_lines", "%ld", t->noise_lines);
-    n = 0;
-    for (size_t i = 0; i < t->ndamaged && n + 32 < sizeof list; i++) {
+    imd_buf_printf(&list, "%zu", t->ndamaged);
+    for (size_t i = 0; i < t->ndamaged; i++) {
         if (i == 200) {
-            n += (size_t)snprintf(list + n, sizeof list - n, " and %zu more", t->ndamaged - i);
+            imd_buf_printf(&list, " and %zu more", t->ndamaged - i);
             break;
         }
-        n += (size_t)snprintf(list + n, sizeof list - n, " %ld", t->damaged[i].line);
+        imd_buf_printf(&list, " %ld", t->damaged[i].line);
     }
-    list[n] = '\0';
-    imd_out_meta(out, "decode.damaged_lines", "%zu%s", t->ndamaged, list);
+    write_list(out, "decode.damaged_lines", &list);
     imd_out_meta(out, "decode.dumps", "%d", t->ndumps);
-    write_ranges(out, "decode.conflicting_bytes", &dec->image.suspect);
-    write_ranges(out, "decode.majority_bytes", &dec->image.voted);
-    write_ranges(out, "decode.missing_bytes", &dec->image.missing);
+    write_ranges(out, "decode.conflicting_bytes", &dec->image.suspect, &list);
+    write_ranges(out, "decode.majority_bytes", &dec->image.voted, &list);
+    write_ranges(out, "decode.missing_bytes", &dec->image.missing, &list);
     imd_out_meta(out, "decode.frames", "%llu", (unsigned long long)dec->geometry.frames);
     imd_out_meta(out, "decode.trailing_bytes", "%llu",
                  (unsigned long long)dec->geometry.trailing_bytes);
     imd_out_meta(out, "decode.readings_missing", "%ld", dec->readings_missing);
     imd_out_meta(out, "decode.readings_suspect", "%ld", dec->readings_suspect);
-    n = 0;
-    for (int c = 0; c < L->nchannels; c++)
-        if (L->fault_channel[c])
-            n += (size_t)snprintf(list + n, sizeof list - n, "%s%s", n ? "," : "", L->channel[c]);
     if (dec->fault_filter) {
+        for (int c = 0; c < L->nchannels; c++)
+            if (L->fault_channel[c]) {
+                imd_buf_sep(&list, ",");
+                imd_buf_puts(&list, L->channel[c]);
+            }
+        if (list.failed)
+            out->failed = out->oom = 1;
         imd_out_meta(out, "decode.fault_filter", "on region=0x%04llX-0x%04llX channels=%s "
                      "threshold_counts=%d added_counts=%d",
                      (unsigned long long)L->fault_region.first,
-                     (unsigned long long)L->fault_region.last, list, L->fault_threshold,
-                     L->fault_added);
-        n = 0;
+                     (unsigned long long)L->fault_region.last, imd_buf_str(&list),
+                     L->fault_threshold, L->fault_added);
+        imd_buf_reset(&list);
         for (int c = 0; c < L->nchannels; c++)
-            if (L->fault_channel[c])
-                n += (size_t)snprintf(list + n, sizeof list - n, "%s%s=%ld", n ? " " : "",
-                                      L->channel[c], dec->fault.corrected[c]);
-        imd_out_meta(out, "decode.fault_corrections", "%s", list);
+            if (L->fault_channel[c]) {
+                imd_buf_sep(&list, " ");
+                imd_buf_printf(&list, "%s=%ld", L->channel[c], dec->fault.corrected[c]);
+            }
+        write_list(out, "decode.fault_corrections", &list);
         imd_out_meta(out, "decode.fault_unchecked", "%ld", dec->fault.unchecked);
     } else {
         imd_out_meta(out, "decode.fault_filter", "off");
     }
+    imd_buf_free(&list);
 
     const char *names[IMD_MAX_CHANNELS + 2];
     char colnames[IMD_MAX_CHANNELS][IMD_NAME_MAX + 8];

@@ -1,5 +1,6 @@
 #include "imd_layout.h"
 
+#include "imd_frames.h"
 #include "imd_ini.h"
 
 #include <errno.h>
@@ -119,6 +120,12 @@ static int handle(void *user, const char *section, const char *name, const char 
         imd_range r;
         if (imd_parse_range(value, &r) != 0)
             return fail(ctx, "%s: '%s' is not an address range FIRST-LAST", key, value);
+        if (r.last > IMD_ADDR_MAX)
+            return fail(ctx, "%s: '%s': a listing's addresses have at most 8 hex digits", key,
+                        value);
+        if (r.last - r.first >= IMD_RAM_MAX)
+            return fail(ctx, "%s: '%s' spans more than 64 MiB: no recorder's memory does (the "
+                        "limit is in docs/formats.md)", key, value);
         if (key[0] == 'f') {
             L->fault_region = r;
             bit = SEEN_FAULT_REGION;
@@ -228,6 +235,11 @@ static imd_status check(imd_layout *L, const parse_ctx *ctx, imd_err *err)
     if (nmux != L->nchannels)
         return imd_err_set(err, IMD_EINPUT, path, 0,
                            "[scan] mux lists %d numbers for %d channels", nmux, L->nchannels);
+    return imd_layout_check(L, path, err);
+}
+
+imd_status imd_layout_check(imd_layout *L, const char *path, imd_err *err)
+{
     if (L->data.first < L->ram.first || L->data.last > L->ram.last)
         return imd_err_set(err, IMD_EINPUT, path, 0, "[memory] data lies outside ram");
     qsort(L->reserved, (size_t)L->nreserved, sizeof L->reserved[0], by_first);
@@ -242,20 +254,25 @@ static imd_status check(imd_layout *L, const parse_ctx *ctx, imd_err *err)
     }
     if (L->fault_region.last > L->ram.last || L->fault_region.first < L->ram.first)
         return imd_err_set(err, IMD_EINPUT, path, 0, "[fault] region lies outside ram");
-    if (imd_layout_data_bytes(L) < 3)
-        return imd_err_set(err, IMD_EINPUT, path, 0, "no room for a single reading");
+    imd_frame_geometry g = imd_frame_geometry_of(L);
+    if (g.frames == 0)
+        return imd_err_set(err, IMD_EINPUT, path, 0,
+                           "%llu data bytes outside the reserved regions hold no whole "
+                           "frame of %d channels: this is no recorder",
+                           (unsigned long long)g.data_bytes, L->nchannels);
     return IMD_OK;
 }
 
 imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(layout, 0, sizeof *layout);
     parse_ctx ctx = {.layout = layout, .path = path, .err = err};
     int rc = imd_ini_parse(path, handle, &ctx, &ctx.line);
     if (rc < 0)
         return imd_err_set(err, IMD_EIO, path, 0, "cannot open layout: %s", strerror(errno));
     if (ctx.failed)
-        return err ? err->status : IMD_EINPUT;
+        return err->status;
     if (rc != 0)
         return imd_err_set(err, IMD_EINPUT, path, rc > 0 ? rc : 0,
                            rc > 0 ? "not a key = value line or [section]" : "cannot read");

@@ -13,6 +13,15 @@
 #define IMD_MAX_RANGES 32
 #define IMD_NAME_MAX 16
 
+/* What can be a recorder (docs/formats.md): a listing's addresses have at
+ * most 8 hex digits, and a memory holds at most IMD_RAM_MAX bytes (the F8
+ * logger had 5 KiB; decode keeps an image of it per dump). */
+#define IMD_ADDR_MAX 0xFFFFFFFFu
+#define IMD_RAM_MAX (64u << 20)
+
+/* The largest code of the 12-bit converter: codes are 0 to 4095 (seed App. C3). */
+#define IMD_CODE_MAX 4095
+
 typedef struct imd_range {
     uint64_t first, last; /* inclusive addresses */
 } imd_range;
@@ -37,6 +46,12 @@ typedef struct imd_layout {
 
 /* Read and check a layout file. */
 imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err);
+
+/* The checks of a layout that every change of it (decode's --reserved) must
+ * pass again: data inside ram, the reserved regions sorted, disjoint and in
+ * data, the fault region in ram, at least one whole frame of data.
+ * IMD_EINPUT naming `path`. */
+imd_status imd_layout_check(imd_layout *layout, const char *path, imd_err *err);
 
 /* Index of a channel by name, or -1. */
 int imd_layout_channel(const imd_layout *layout, const char *name);

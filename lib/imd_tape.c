@@ -172,6 +172,7 @@ imd_status imd_tape_init(imd_tape *tape, const imd_layout *layout, imd_err *err)
     memset(tape, 0, sizeof *tape);
     tape->layout = layout;
     tape->size = layout->ram.last - layout->ram.first + 1;
+    tape->max_bytes = IMD_TAPE_SLACK_BYTES + IMD_TAPE_BYTES_PER_BYTE * tape->size;
     /* calloc'd pages that are never written are never touched: a large memory
      * with a short listing costs little */
     tape->rewritten = calloc(tape->size / 8 + 1, 1);
@@ -191,6 +192,7 @@ void imd_tape_free(imd_tape *tape)
     free(tape->known);
     free(tape->rewritten);
     free(tape->damaged);
+    free(tape->title);
     memset(tape, 0, sizeof *tape);
 }
 
@@ -222,8 +224,10 @@ static imd_status new_dump(imd_tape *t, imd_err *err)
     return IMD_OK;
 }
 
-static int is_title(const char *s, size_t n)
+int imd_tape_is_title(const char *s, size_t n)
 {
+    if (n > IMD_TAPE_LINE_MAX)
+        return 0; /* the slow path keeps no more of a line: no title is kept in part */
     /* leader is runs of R, X and punctuation; a title has some other letter or a digit */
     for (size_t i = 0; i < n; i++) {
         char c = s[i];
@@ -253,16 +257,23 @@ static imd_status end_line(imd_tape *t, const char *text, size_t len, imd_err *e
         break;
     case IMD_LINE_NOISE:
         t->noise_lines++;
-        if (!t->title[0] && t->ndumps == 0 && is_title(text, len)) {
+        if (!t->title && t->ndumps == 0 && !t->overlong && imd_tape_is_title(text, len)) {
             size_t b = 0, e = len;
             while (b < e && is_space(text[b]))
                 b++;
             while (e > b && is_space(text[e - 1]))
                 e--;
-            snprintf(t->title, sizeof t->title, "%.*s", (int)(e - b), text + b);
+            if (!(t->title = malloc(e - b + 1)))
+                return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+            memcpy(t->title, text + b, e - b);
+            t->title[e - b] = '\0';
         }
         break;
     case IMD_LINE_DAMAGED:
+        if (t->ndamaged >= IMD_TAPE_DAMAGED_KEPT) { /* counted, not kept */
+            t->ndamaged++;
+            break;
+        }
         if (t->ndamaged == t->damaged_cap) {
             size_t cap = t->damaged_cap ? 2 * t->damaged_cap : 16;
             imd_damaged *d = realloc(t->damaged, cap * sizeof *d);
@@ -279,6 +290,11 @@ static imd_status end_line(imd_tape *t, const char *text, size_t len, imd_err *e
         t->data_lines++;
         /* a new dump begins at a command echo, or where the address does not climb */
         if (t->ndumps == 0 || t->new_dump_pending || line.addr <= t->prev_addr) {
+            if (t->ndumps == IMD_TAPE_MAX_DUMPS)
+                return imd_err_set(err, IMD_EINPUT, NULL, t->lines,
+                                   "a dump more than %d: no listing of one recorder has so "
+                                   "many (a new dump begins where the address does not climb)",
+                                   IMD_TAPE_MAX_DUMPS);
             imd_status s = new_dump(t, err);
             if (s)
                 return s;
@@ -428,6 +444,13 @@ imd_status imd_tape_feed(imd_tape *t, const void *data, size_t n, imd_err *err)
 {
     const unsigned char *p = data, *end = p + n;
     imd_status s = IMD_OK;
+    t->bytes_read += n;
+    if (t->bytes_read > t->max_bytes)
+        return imd_err_set(err, IMD_EINPUT, NULL, 0,
+                           "more than %llu bytes: longer than %d dumps of a %llu-byte memory "
+                           "can be (the limits are in docs/formats.md)",
+                           (unsigned long long)t->max_bytes, IMD_TAPE_MAX_DUMPS,
+                           (unsigned long long)t->size);
     while (p < end) {
         if (t->len == 0 && !t->overlong) {
             /* fill before a line (the NUL after the monitor's CR LF) is skipped
@@ -607,25 +630,18 @@ imd_status imd_tape_reconcile(const imd_tape *t, imd_image *img, imd_err *err)
     return IMD_OK;
 }
 
-void imd_range_list_format(const imd_range_list *list, char *buf, size_t size, size_t max)
+void imd_range_list_format(const imd_range_list *list, imd_buf *b, size_t max)
 {
-    size_t used = 0;
-    buf[0] = '\0';
-    for (size_t i = 0; i < list->n && used + 1 < size; i++) {
-        int w;
+    for (size_t i = 0; i < list->n; i++) {
+        imd_buf_sep(b, " ");
         if (i == max) {
-            snprintf(buf + used, size - used, "%sand %zu more", used ? " " : "", list->n - max);
+            imd_buf_printf(b, "and %zu more", list->n - max);
             return;
         }
         if (list->r[i].first == list->r[i].last)
-            w = snprintf(buf + used, size - used, "%s0x%04llX", used ? " " : "",
-                         (unsigned long long)list->r[i].first);
+            imd_buf_printf(b, "0x%04llX", (unsigned long long)list->r[i].first);
         else
-            w = snprintf(buf + used, size - used, "%s0x%04llX-0x%04llX", used ? " " : "",
-                         (unsigned long long)list->r[i].first,
-                         (unsigned long long)list->r[i].last);
-        if (w < 0)
-            return;
-        used += (size_t)w;
+            imd_buf_printf(b, "0x%04llX-0x%04llX", (unsigned long long)list->r[i].first,
+                           (unsigned long long)list->r[i].last);
     }
 }

@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "imd_buf.h"
 #include "imd_err.h"
 #include "imd_layout.h"
 
@@ -31,30 +32,52 @@ typedef struct imd_line {
  * A data line whose bytes do not all lie in `ram` is damaged. */
 imd_line_kind imd_tape_parse_line(const char *s, size_t n, const imd_range *ram, imd_line *out);
 
+/* 1 when a noise line before the first dump is kept as the title: it has a
+ * digit or a letter other than the leader's R and X, and at most
+ * IMD_TAPE_LINE_MAX characters. */
+#define IMD_TAPE_LINE_MAX 512
+int imd_tape_is_title(const char *s, size_t n);
+
 typedef struct imd_damaged {
     long line;
     char why[64];
 } imd_damaged;
 
+/* Limits of a listing (docs/formats.md).  The procedure made a main dump
+ * and a copy (seed Table 3.2 part D); more than IMD_TAPE_MAX_DUMPS dumps is
+ * no listing of one recorder, and each dump costs a memory image.  A listing
+ * of that many dumps needs at most about 4 characters per byte of memory
+ * each ("XX " and each line's address and end): decode reads at most
+ * IMD_TAPE_SLACK_BYTES + IMD_TAPE_BYTES_PER_BYTE bytes per byte of memory
+ * (17.25 MiB for the F8's 5 KiB), so that an endless input ends.  The damaged
+ * lines are all counted; the first IMD_TAPE_DAMAGED_KEPT are kept with their
+ * causes (decode reports at most 200). */
+#define IMD_TAPE_MAX_DUMPS 16
+#define IMD_TAPE_BYTES_PER_BYTE 256
+#define IMD_TAPE_SLACK_BYTES (16 << 20)
+#define IMD_TAPE_DAMAGED_KEPT 1000
+
 typedef struct imd_tape {
     const imd_layout *layout;
     uint64_t size; /* bytes of ram */
+    uint64_t bytes_read, max_bytes;
     int ndumps;
     uint8_t **value; /* [dump][address - ram.first] */
     uint8_t **known; /* bit sets, same index */
     uint8_t *rewritten; /* bit set: a dump wrote one address twice, differently */
     long lines, data_lines, noise_lines, blank_lines, prompt_lines;
-    imd_damaged *damaged;
-    size_t ndamaged, damaged_cap;
-    char title[96]; /* the first title-like noise line before the data */
+    imd_damaged *damaged; /* the first IMD_TAPE_DAMAGED_KEPT */
+    size_t ndamaged, damaged_cap; /* ndamaged counts them all */
+    char *title; /* the first title-like noise line before the data (NULL: none), whole */
     /* private: the lexer */
-    char buf[512];
+    char buf[IMD_TAPE_LINE_MAX];
     size_t len;
     int overlong, after_cr, new_dump_pending, dumps_cap;
     uint64_t prev_addr;
 } imd_tape;
 
 imd_status imd_tape_init(imd_tape *tape, const imd_layout *layout, imd_err *err);
+/* IMD_EINPUT past IMD_TAPE_MAX_DUMPS dumps or tape->max_bytes bytes. */
 imd_status imd_tape_feed(imd_tape *tape, const void *data, size_t n, imd_err *err);
 imd_status imd_tape_finish(imd_tape *tape, imd_err *err);
 void imd_tape_free(imd_tape *tape);
@@ -85,7 +108,7 @@ typedef struct imd_image {
 imd_status imd_tape_reconcile(const imd_tape *tape, imd_image *image, imd_err *err);
 void imd_image_free(imd_image *image);
 
-/* "0x00E0-0x00EF 0x0100" (at most `max` ranges, then "and N more"). */
-void imd_range_list_format(const imd_range_list *list, char *buf, size_t size, size_t max);
+/* Append "0x00E0-0x00EF 0x0100" (at most `max` ranges, then "and N more") to b. */
+void imd_range_list_format(const imd_range_list *list, imd_buf *b, size_t max);
 
 #endif

@@ -84,6 +84,21 @@ static void test_errors(void)
            IMD_EINPUT, 0, "2 numbers for 3 channels");
     expect(GOOD_MEMORY "this is not ini\n", IMD_EINPUT, 4, "not a key = value");
 
+    /* what cannot be a recorder: 9 hex digits of address (the size wrapped to 0 and the
+     * tools overflowed a 1-byte buffer), more than 64 MiB (4 GiB allocated and stalled), a
+     * data range that holds no frame (it decoded to nothing with status 0) */
+    expect("[memory]\nram = 0x0-0xFFFFFFFFFFFFFFFF\n", IMD_EINPUT, 2, "at most 8 hex digits");
+    expect("[memory]\nram = 0x0-0x100000000\n", IMD_EINPUT, 2, "at most 8 hex digits");
+    expect("[memory]\nram = 0x00000000-0xFFFFFFFF\n", IMD_EINPUT, 2, "spans more than 64 MiB");
+    expect("[memory]\nram = 0x0-0x4000000\n", IMD_EINPUT, 2, "spans more than 64 MiB");
+    expect("[memory]\nram = 0x0-0x3FFFFFF\ndata = 0x0-0x3FFFFFF\n" GOOD_SCAN GOOD_FAULT, IMD_OK, 0,
+           "");
+    expect(GOOD_MEMORY "reserved = 0x00E0-0x13FF\n" GOOD_SCAN GOOD_FAULT, IMD_EINPUT, 0,
+           "0 data bytes outside the reserved regions hold no whole frame of 3 channels");
+    expect(GOOD_MEMORY "reserved = 0x00E4-0x13FF\n" GOOD_SCAN GOOD_FAULT, IMD_EINPUT, 0,
+           "4 data bytes"); /* 2 readings of 3 channels */
+    expect(GOOD_MEMORY "reserved = 0x00E5-0x13FF\n" GOOD_SCAN GOOD_FAULT, IMD_OK, 0, "");
+
     imd_layout L;
     imd_err err = {0};
     CHECK_INT(imd_layout_read(&L, "/nonexistent/layout.ini", &err), IMD_EIO);

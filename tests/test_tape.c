@@ -323,11 +323,80 @@ static void test_range_format(void)
     imd_range r[3] = {{0x800, 0x803}, {0x900, 0x900}, {0xA00, 0xA01}};
     list.r = r;
     list.n = 3;
-    char buf[128];
-    imd_range_list_format(&list, buf, sizeof buf, 8);
-    CHECK_STR(buf, "0x0800-0x0803 0x0900 0x0A00-0x0A01");
-    imd_range_list_format(&list, buf, sizeof buf, 1);
-    CHECK_STR(buf, "0x0800-0x0803 and 2 more");
+    imd_buf buf = {0};
+    imd_range_list_format(&list, &buf, 8);
+    CHECK_STR(imd_buf_str(&buf), "0x0800-0x0803 0x0900 0x0A00-0x0A01");
+    imd_buf_reset(&buf);
+    imd_range_list_format(&list, &buf, 1);
+    CHECK_STR(imd_buf_str(&buf), "0x0800-0x0803 and 2 more");
+    imd_buf_free(&buf);
+}
+
+/* What a listing may hold (docs/formats.md): 16 dumps (0.8 MB of repeated
+ * "00E0 00" lines made 100,000 dumps and took 570 MB), a stated length (an
+ * endless listing never ended), every damaged line counted but the first
+ * 1000 kept, a title of any length whole (it was cut at 95 characters). */
+static void test_limits(void)
+{
+    imd_layout L = f8_layout();
+    imd_tape t;
+    imd_err err = {0};
+    imd_tape_init(&t, &L, NULL);
+    imd_status s = IMD_OK;
+    int lines = 0;
+    while (!s && lines < 100000) {
+        s = imd_tape_feed(&t, "00E0 00\n", 8, &err);
+        lines++;
+    }
+    CHECK_INT(s, IMD_EINPUT);
+    CHECK_INT(lines, IMD_TAPE_MAX_DUMPS + 1);
+    CHECK_INT(t.ndumps, IMD_TAPE_MAX_DUMPS);
+    CHECK_INT(err.line, IMD_TAPE_MAX_DUMPS + 1);
+    CHECK(strstr(err.msg, "a dump more than 16") != NULL);
+    imd_tape_free(&t);
+
+    /* an endless listing of noise: refused past 16 MiB + 256 bytes per byte of memory */
+    imd_tape_init(&t, &L, NULL);
+    CHECK_INT(t.max_bytes, (16u << 20) + 256u * 0x1400);
+    char chunk[4096];
+    memset(chunk, 'x', sizeof chunk);
+    for (size_t i = 63; i < sizeof chunk; i += 64)
+        chunk[i] = '\n';
+    uint64_t fed = 0;
+    s = IMD_OK;
+    while (!s && fed < 2 * t.max_bytes) {
+        s = imd_tape_feed(&t, chunk, sizeof chunk, &err);
+        fed += sizeof chunk;
+    }
+    CHECK_INT(s, IMD_EINPUT);
+    CHECK(fed > t.max_bytes && fed <= t.max_bytes + sizeof chunk);
+    CHECK(strstr(err.msg, "more than 18087936 bytes: longer than 16 dumps of a 5120-byte "
+                          "memory can be") != NULL);
+    imd_tape_free(&t);
+
+    /* damaged lines: all counted, the first 1000 kept */
+    imd_tape_init(&t, &L, NULL);
+    for (int i = 0; i < 3000; i++)
+        CHECK_INT(imd_tape_feed(&t, "00E0 0G\n", 8, &err), IMD_OK);
+    CHECK_INT(t.ndamaged, 3000);
+    CHECK(t.damaged_cap <= 1024);
+    CHECK_INT(t.damaged[999].line, 1000);
+    imd_tape_free(&t);
+
+    /* a title of 400 characters is whole, one of 600 is too long to be kept */
+    for (int len = 400; len <= 600; len += 200) {
+        char text[700];
+        memset(text, 'T', (size_t)len);
+        memcpy(text + len, "\n00E0 01\n", 10);
+        imd_tape_init(&t, &L, NULL);
+        feed(&t, text, (size_t)len + 9, len == 400 ? 7 : 4096);
+        if (len == 400)
+            CHECK(t.title && strlen(t.title) == 400);
+        else
+            CHECK(t.title == NULL);
+        CHECK_INT(t.data_lines, 1);
+        imd_tape_free(&t);
+    }
 }
 
 int main(void)
@@ -339,5 +408,6 @@ int main(void)
     test_damaged_lines_reported();
     test_reconcile();
     test_range_format();
+    test_limits();
     return TEST_REPORT();
 }

@@ -1,6 +1,7 @@
 /* decode: tape listing -> frames of raw 12-bit codes (docs/decode.md). */
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "imd_decode.h"
@@ -61,7 +62,6 @@ static void print_summary(const imd_decode *dec, const char *name)
         fprintf(stderr, "decode: %s:%ld: damaged line: %s\n", name, t->damaged[i].line,
                 t->damaged[i].why);
     }
-    char ranges[1024];
     fprintf(stderr, "decode: dumps: %d, frames: %llu, trailing bytes: %llu\n", t->ndumps,
             (unsigned long long)dec->geometry.frames,
             (unsigned long long)dec->geometry.trailing_bytes);
@@ -69,12 +69,15 @@ static void print_summary(const imd_decode *dec, const char *name)
         {"conflicting bytes (suspect)", &dec->image.suspect},
         {"bytes decided by majority", &dec->image.voted},
         {"missing bytes", &dec->image.missing}};
+    imd_buf ranges = {0};
     for (size_t i = 0; i < 3; i++) {
-        imd_range_list_format(lists[i].list, ranges, sizeof ranges, 8);
+        imd_buf_reset(&ranges);
+        imd_range_list_format(lists[i].list, &ranges, 8);
         fprintf(stderr, "decode: %s: %llu%s%s%s\n", lists[i].what,
-                (unsigned long long)lists[i].list->total, lists[i].list->n ? " (" : "", ranges,
-                lists[i].list->n ? ")" : "");
+                (unsigned long long)lists[i].list->total, lists[i].list->n ? " (" : "",
+                imd_buf_str(&ranges), lists[i].list->n ? ")" : "");
     }
+    imd_buf_free(&ranges);
     fprintf(stderr, "decode: readings missing: %ld, suspect: %ld\n", dec->readings_missing,
             dec->readings_suspect);
     if (!dec->fault_filter) {
@@ -100,22 +103,29 @@ static imd_status apply_overrides(imd_layout *L, const imd_args *args, imd_err *
     if (s || !reserved)
         return s;
     L->nreserved = 0;
-    if (strcmp(reserved, "none") == 0)
-        return IMD_OK;
-    char copy[1024];
-    snprintf(copy, sizeof copy, "%s", reserved);
-    for (char *tok = strtok(copy, ","); tok; tok = strtok(NULL, ",")) {
-        imd_range r;
-        if (L->nreserved == IMD_MAX_RANGES || imd_parse_range(tok, &r) != 0 ||
-            r.first < L->data.first || r.last > L->data.last ||
-            (L->nreserved && r.first <= L->reserved[L->nreserved - 1].last))
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                               "option '--reserved': '%s' is not an ascending range inside the "
-                               "data range",
-                               tok);
-        L->reserved[L->nreserved++] = r;
+    if (strcmp(reserved, "none") != 0) {
+        char *copy = strdup(reserved); /* a list of any length, whole */
+        if (!copy)
+            return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        for (char *save, *tok = strtok_r(copy, ",", &save); tok && !s;
+             tok = strtok_r(NULL, ",", &save)) {
+            imd_range r;
+            if (L->nreserved == IMD_MAX_RANGES || imd_parse_range(tok, &r) != 0 ||
+                r.first < L->data.first || r.last > L->data.last ||
+                (L->nreserved && r.first <= L->reserved[L->nreserved - 1].last))
+                s = imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                                "option '--reserved': '%s' is not an ascending range inside "
+                                "the data range (%d at most)",
+                                tok, IMD_MAX_RANGES);
+            else
+                L->reserved[L->nreserved++] = r;
+        }
+        free(copy);
     }
-    return IMD_OK;
+    imd_err why;
+    if (!s && imd_layout_check(L, NULL, &why) != IMD_OK) /* the data must still hold a frame */
+        s = imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--reserved': %s", why.msg);
+    return s;
 }
 
 int main(int argc, char **argv)

@@ -19,5 +19,7 @@ wide) # 100,000 columns: read in n log n (27 s before), one of them analysed
     fftspec -q -c c99999_m | grep -v '^#' ;;
 long_line) # 10 MB without a newline: refused at 4 MiB, not read whole into memory
   head -c 10000000 /dev/zero | tr '\0' a | fftspec ;;
+dumps) # 0.8 MB of "00E0 00": each line a new dump (570 MB before), refused at the 17th
+  awk 'BEGIN { for (i = 0; i < 100000; i++) print "00E0 00" }' | decode -q ;;
 *) echo "hostile_checks.sh: no case $1"; exit 2 ;;
 esac
