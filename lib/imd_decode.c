@@ -1,5 +1,7 @@
 #include "imd_decode.h"
 
+#include "imd_flags.h"
+
 #include <stdlib.h>
 #include <string.h>
 
@@ -118,8 +120,8 @@ static void write_ranges(imd_out *out, const char *key, const imd_range_list *li
 void imd_flags_format(const imd_layout *L, const int *flags, char *buf, size_t size)
 {
     static const struct { int bit; char letter; } letters[] = {
-        {IMD_FLAG_MISSING, 'M'}, {IMD_FLAG_SUSPECT, 'S'}, {IMD_FLAG_VOTED, 'V'},
-        {IMD_FLAG_FAULT, 'F'}};
+        {IMD_FLAG_MISSING, IMD_LETTER_MISSING}, {IMD_FLAG_SUSPECT, IMD_LETTER_SUSPECT},
+        {IMD_FLAG_VOTED, IMD_LETTER_VOTED}, {IMD_FLAG_FAULT, IMD_LETTER_FAULT}};
     size_t n = 0;
     for (int c = 0; c < L->nchannels; c++) {
         if (!flags[c])

@@ -3,6 +3,27 @@
 #include <stdio.h>
 #include <string.h>
 
+const imd_flag_letter imd_flag_letters[] = {
+    {IMD_LETTER_MISSING, "decode", "missing: built from a byte that no dump showed"},
+    {IMD_LETTER_SUSPECT, "decode", "suspect: built from a byte two dumps disagree on"},
+    {IMD_LETTER_VOTED, "decode", "voted: built from a byte a majority of dumps decided"},
+    {IMD_LETTER_FAULT, "decode", "corrected by the binary fault filter"},
+    {IMD_LETTER_SATURATED, "calib", "the converter saturated (code 0 or 4095)"},
+    {IMD_LETTER_RANGE, "calib", "outside the calibration curve's range"},
+    {IMD_LETTER_FILLED, "fftspec", "a missing sample bridged by linear interpolation"},
+    {IMD_LETTER_PITOT, "kin", "the Pitot airspeed replaced the integrated w_O"},
+    {IMD_LETTER_NO_PITOT, "kin", "the Pitot airspeed was wanted but dp was not positive"},
+};
+const int imd_nflag_letters = sizeof imd_flag_letters / sizeof imd_flag_letters[0];
+
+const imd_flag_letter *imd_flag_letter_find(char letter)
+{
+    for (int i = 0; i < imd_nflag_letters; i++)
+        if (imd_flag_letters[i].letter == letter)
+            return &imd_flag_letters[i];
+    return NULL;
+}
+
 static int find(const imd_flagset *f, const char *channel, size_t len)
 {
     for (int i = 0; i < f->n; i++)

@@ -1,7 +1,7 @@
 add_subdirectory(fuzz)
 
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
-foreach(t frames tape stream layout listing opt curve calib spectrum kin fit chain sim peaks flight hysteresis compare num buf err)
+foreach(t frames tape stream layout listing opt curve calib spectrum kin fit chain sim peaks flight hysteresis compare num buf err flags)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
   target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${IMD_CALIB_DIR}"
