@@ -1,8 +1,13 @@
 #include "imd_spectrum.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 const char imd_window_words[] = "uniform hann";
 
@@ -36,6 +41,53 @@ void imd_fft_free(imd_fft *f)
     fftw_free(f->x);
     fftw_free(f->X);
     memset(f, 0, sizeof *f);
+}
+
+imd_status imd_wisdom_load(const char *path, imd_err *err)
+{
+    imd_status s = imd_writable(path, "FFTW wisdom", err);
+    if (s)
+        return s;
+    struct stat st;
+    if (stat(path, &st) != 0 || st.st_size == 0)
+        return IMD_OK; /* none yet: the first run writes it */
+    if (!fftw_import_wisdom_from_filename(path))
+        return imd_err_set(err, IMD_EINPUT, path, 0,
+                           "not FFTW wisdom: left as it is (name another file for --wisdom)");
+    return IMD_OK;
+}
+
+imd_status imd_wisdom_save(const char *path, imd_err *err)
+{
+    size_t n = strlen(path) + 32;
+    char *tmp = malloc(n);
+    if (!tmp)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    snprintf(tmp, n, "%s.%ld.tmp", path, (long)getpid());
+    /* open() applies the umask, as creating the file itself would; an existing
+     * file keeps its mode */
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL, 0666);
+    struct stat st;
+    if (fd >= 0 && stat(path, &st) == 0)
+        (void)fchmod(fd, st.st_mode & 07777);
+    FILE *fp = fd >= 0 ? fdopen(fd, "w") : NULL;
+    imd_status s = IMD_OK;
+    if (!fp) {
+        s = imd_err_set(err, IMD_EIO, path, 0, "cannot write FFTW wisdom: %s", strerror(errno));
+        if (fd >= 0)
+            close(fd);
+    } else {
+        fftw_export_wisdom_to_file(fp);
+        int failed = ferror(fp) != 0;
+        failed |= fclose(fp) != 0;
+        if (failed || rename(tmp, path) != 0)
+            s = imd_err_set(err, IMD_EIO, path, 0, "cannot write FFTW wisdom: %s",
+                            strerror(errno));
+    }
+    if (s && fd >= 0)
+        remove(tmp);
+    free(tmp);
+    return s;
 }
 
 imd_status imd_spectrum_alloc(imd_spectrum *s, size_t n, imd_err *err)

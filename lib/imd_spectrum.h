@@ -18,6 +18,7 @@
 #include <fftw3.h>
 
 #include "imd_err.h"
+#include "imd_stream.h"
 
 typedef enum imd_window { IMD_WINDOW_UNIFORM, IMD_WINDOW_HANN } imd_window;
 extern const char imd_window_words[]; /* "uniform hann" */
@@ -32,6 +33,15 @@ typedef struct imd_fft {
 
 imd_status imd_fft_init(imd_fft *fft, size_t n, unsigned flags, imd_err *err);
 void imd_fft_free(imd_fft *fft);
+
+/* FFTW's wisdom in a file, kept between runs.  imd_wisdom_load, before any
+ * input is read: a file that exists is read (an empty one is no wisdom
+ * yet); one that is not FFTW wisdom is IMD_EINPUT (it would be overwritten);
+ * a path that cannot be written after is IMD_EIO (imd_writable).
+ * imd_wisdom_save writes a temporary file beside it and renames it, so that
+ * a failed write leaves the old file as it was. */
+imd_status imd_wisdom_load(const char *path, imd_err *err);
+imd_status imd_wisdom_save(const char *path, imd_err *err);
 
 typedef struct imd_spectrum {
     size_t n, nf; /* samples; frequencies (n/2 + 1) */

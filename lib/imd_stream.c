@@ -7,6 +7,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <libgen.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "imd_buf.h"
 #include "imd_num.h"
@@ -251,6 +254,39 @@ imd_status imd_out_flush(imd_out *out, imd_err *err)
         return imd_err_set(err, IMD_EIO, out->name, 0, "write failed: %s",
                            errno ? strerror(errno) : "error");
     return IMD_OK;
+}
+
+imd_status imd_writable(const char *path, const char *what, imd_err *err)
+{
+    struct stat st;
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode))
+            return imd_err_set(err, IMD_EIO, path, 0, "%s cannot be written: it is a directory",
+                               what);
+        if (!S_ISREG(st.st_mode))
+            return imd_err_set(err, IMD_EIO, path, 0,
+                               "%s cannot be written: it is not a regular file", what);
+        if (access(path, W_OK) != 0)
+            return imd_err_set(err, IMD_EIO, path, 0, "%s cannot be written: %s", what,
+                               strerror(errno));
+        return IMD_OK;
+    }
+    if (errno != ENOENT)
+        return imd_err_set(err, IMD_EIO, path, 0, "%s cannot be written: %s", what,
+                           strerror(errno));
+    char *copy = strdup(path);
+    if (!copy)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    const char *dir = dirname(copy);
+    imd_status s = IMD_OK;
+    if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))
+        s = imd_err_set(err, IMD_EIO, path, 0, "%s cannot be written: no directory %s", what,
+                        dir);
+    else if (access(dir, W_OK | X_OK) != 0)
+        s = imd_err_set(err, IMD_EIO, path, 0, "%s cannot be written in %s: %s", what, dir,
+                        strerror(errno));
+    free(copy);
+    return s;
 }
 
 /* ---- reading ---------------------------------------------------------------------------- */

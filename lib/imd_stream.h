@@ -66,6 +66,12 @@ void imd_out_end_row(imd_out *out);
  * when memory ran out), or the refusal of a header. */
 imd_status imd_out_flush(imd_out *out, imd_err *err);
 
+/* A file a tool will write after its work (a picture, FFTW's wisdom),
+ * checked before any input is read: IMD_EIO naming `what` when it is a
+ * directory or not a regular file (/dev/full), or when it is missing and
+ * its directory is missing or cannot be written. */
+imd_status imd_writable(const char *path, const char *what, imd_err *err);
+
 /* "%.15g" when that reads back as `value`, else "%.17g"; returns the length. */
 int imd_format_double(char *buf, size_t size, double value);
 

@@ -1,6 +1,7 @@
 #include "imd_table.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -132,6 +133,11 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
                                "t_s %s is off the uniform step of %s s", a, b);
         }
     *rate = 1 / step;
+    if (!isfinite(*rate) || step < DBL_MIN) { /* a denormal step: no rate, no frequencies */
+        imd_format_double(b, sizeof b, step);
+        return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[1],
+                           "t_s steps by %s s: too small a step for a rate", b);
+    }
     const char *meta = imd_in_meta(&t->in, "rate_hz");
     if (meta) {
         double r = strtod(meta, NULL);

@@ -58,73 +58,82 @@ static const imd_tool_doc doc = {
     .nopts = sizeof options / sizeof options[0],
 };
 
-enum { MODE_SPECTRUM, MODE_PEAKS, MODE_PARTITIONS, MODE_FILTER };
-
-typedef struct assignment {
-    char column[96];
-    double value;
-} assignment;
-
-/* "COL=VALUE,COL=VALUE" */
-static imd_status parse_assignments(const char *option, const char *list, assignment *a, int max,
-                                    int *n, imd_err *err)
+/* The options into o, each checked, before any input is read (GMT's habit). */
+static imd_status parse(const imd_args *args, imd_fftspec_opts *o, imd_err *err)
 {
-    char copy[2048];
-    snprintf(copy, sizeof copy, "%s", list ? list : "");
-    *n = 0;
-    for (char *save, *item = strtok_r(copy, ",", &save); item; item = strtok_r(NULL, ",", &save)) {
-        char *eq = strchr(item, '='), *end;
-        if (!eq || eq == item || *n == max || (size_t)(eq - item) >= sizeof a->column)
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not COL=VALUE",
-                               option, item);
-        a[*n].value = strtod(eq + 1, &end);
-        if (end == eq + 1 || *end || !isfinite(a[*n].value))
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not a number",
-                               option, eq + 1);
-        snprintf(a[*n].column, sizeof a->column, "%.*s", (int)(eq - item), item);
-        (*n)++;
-    }
-    return IMD_OK;
+    int weighting = 0;
+    long npeaks = o->npeaks;
+    imd_status s;
+    if ((s = imd_arg_choice(&doc, args, "mode", imd_fftspec_mode_words, &o->mode, err)) ||
+        (s = imd_arg_choice(&doc, args, "weighting", imd_window_words, &weighting, err)) ||
+        (s = imd_arg_choice(&doc, args, "fill", "none linear", &o->fill, err)) ||
+        (s = imd_arg_double(&doc, args, "t0", -1e12, 1e12, &o->t0, err)) ||
+        (s = imd_arg_double(&doc, args, "t1", -1e12, 1e12, &o->t1, err)) ||
+        (s = imd_arg_double(&doc, args, "bias-t0", -1e12, 1e12, &o->bias_t0, err)) ||
+        (s = imd_arg_double(&doc, args, "bias-t1", -1e12, 1e12, &o->bias_t1, err)) ||
+        (s = imd_arg_double(&doc, args, "taper", 0, 1e9, &o->taper, err)) ||
+        (s = imd_arg_double(&doc, args, "alias-limit", 0, 1, &o->alias_limit, err)) ||
+        (s = imd_arg_long(&doc, args, "peaks", 1, 1000, &npeaks, err)) ||
+        (s = imd_fftspec_parse_columns("columns", imd_arg_str(&doc, args, "columns"), o, err)) ||
+        (s = imd_fftspec_parse_quantities("quantities", imd_arg_str(&doc, args, "quantities"),
+                                          &o->quantities, err)) ||
+        (s = imd_fftspec_parse_partition("partition", imd_arg_str(&doc, args, "partition"),
+                                         &o->part_len, &o->part_step, err)) ||
+        (s = imd_fftspec_parse_assignments("lowpass", imd_arg_str(&doc, args, "lowpass"),
+                                           &o->lowpass, err)) ||
+        (s = imd_fftspec_parse_assignments("bias-to", imd_arg_str(&doc, args, "bias-to"),
+                                           &o->bias_to, err)) ||
+        (s = imd_fftspec_parse_assignments("bias-add", imd_arg_str(&doc, args, "bias-add"),
+                                           &o->bias_add, err)) ||
+        (s = imd_fftspec_opts_check(o, err)))
+        return s;
+    o->window = (imd_window)weighting;
+    o->npeaks = (int)npeaks;
+    o->fftw_flags = imd_arg_given(&doc, args, "measure") ? FFTW_MEASURE : FFTW_ESTIMATE;
+    const char *plot = imd_arg_str(&doc, args, "plot"), *wisdom = imd_arg_str(&doc, args, "wisdom");
+    if (plot && o->mode != IMD_FFTSPEC_SPECTRUM)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "--plot draws spectra: it needs --mode spectrum");
+    if (plot && (s = imd_writable(plot, "the picture", err)))
+        return s;
+    return wisdom ? imd_wisdom_load(wisdom, err) : IMD_OK;
 }
 
-/* The columns filter mode needs: those it changes, unless --columns says. */
-static void filter_columns(char *buf, size_t size, const assignment *groups[3], const int n[3])
+static imd_status plot(const imd_fftspec *fs, const char *file, const char *source, imd_err *err)
 {
-    size_t used = 0;
-    buf[0] = '\0';
-    for (int g = 0; g < 3; g++)
-        for (int i = 0; i < n[g]; i++) {
-            char probe[100];
-            snprintf(probe, sizeof probe, ",%s,", groups[g][i].column);
-            char have[2100];
-            snprintf(have, sizeof have, ",%s,", buf);
-            if (!strstr(have, probe))
-                used += (size_t)snprintf(buf + used, size - used, "%s%s", used ? "," : "",
-                                         groups[g][i].column);
-        }
-}
-
-static int plot(const imd_fftspec *fs, const char *spectra_path, const char *file,
-                const char *source, imd_err *err)
-{
+    /* gnuplot reads the spectra from a file of their own, with every quantity */
+    char path[] = "/tmp/fftspec-XXXXXX";
+    FILE *tmp;
+    imd_out out;
+    imd_status s = imd_tmp_stream_open(path, &tmp, &out, err);
+    if (s)
+        return s;
+    imd_fftspec_write_spectra(fs, &out, IMD_Q_ALL);
+    s = imd_out_flush(&out, err);
+    imd_out_free(&out);
+    fclose(tmp);
     const char *ext = strrchr(file, '.');
     const char *term = ext && strcmp(ext, ".png") == 0 ? "pngcairo size 1000,640"
                                                        : "svg size 1000,640 dynamic";
-    FILE *gp = imd_gnuplot_open(err);
-    if (!gp)
-        return err->status;
-    fprintf(gp, "set terminal %s\nset output '%s'\nset key autotitle columnhead\n"
-                "set xlabel 'frequency f (Hz)'\nset ylabel 'normalised amplitude F/F_{max} (1)'\n"
-                "set title \"Normalised amplitude spectra: %s, t = %g to %g s, %s weighting\" noenhanced\n"
-                "set grid\nset yrange [0:*]\nplot ",
-            term, file, source, fs->times[fs->i0], fs->times[fs->i1 - 1],
-            fs->window == IMD_WINDOW_HANN ? "Hann" : "uniform");
-    /* every ::1 leaves out f = 0: the mean is no part of a spectrum's shape */
-    for (int c = 0; c < fs->ncols; c++)
-        fprintf(gp, "%s'%s' every ::1 using 1:%d with lines title '%s' noenhanced", c ? ", " : "",
-                spectra_path, 2 + 5 * c + 4, fs->table.in.cols[fs->col[c]]);
-    fprintf(gp, "\n");
-    return imd_gnuplot_close(gp, file, err);
+    FILE *gp = s ? NULL : imd_gnuplot_open(err);
+    if (gp) {
+        fprintf(gp, "set terminal %s\nset output '%s'\nset key autotitle columnhead\n"
+                    "set xlabel 'frequency f (Hz)'\nset ylabel 'normalised amplitude F/F_{max} (1)'\n"
+                    "set title \"Normalised amplitude spectra: %s, t = %g to %g s, %s weighting\" noenhanced\n"
+                    "set grid\nset yrange [0:*]\nplot ",
+                term, file, source, fs->times[fs->i0], fs->times[fs->i1 - 1],
+                fs->opts->window == IMD_WINDOW_HANN ? "Hann" : "uniform");
+        /* every ::1 leaves out f = 0: the mean is no part of a spectrum's shape */
+        for (int c = 0; c < fs->ncols; c++)
+            fprintf(gp, "%s'%s' every ::1 using 1:%d with lines title '%s' noenhanced", c ? ", " : "",
+                    path, 2 + 5 * c + 4, imd_fftspec_name(fs, c));
+        fprintf(gp, "\n");
+        s = imd_gnuplot_close(gp, file, err);
+    } else if (!s) {
+        s = err->status;
+    }
+    remove(path);
+    return s;
 }
 
 int main(int argc, char **argv)
@@ -135,226 +144,42 @@ int main(int argc, char **argv)
         return status;
 
     imd_err err = {0};
+    imd_fftspec_opts o;
     imd_fftspec fs = {0};
     imd_out out = {0};
-    FILE *tmp = NULL;
-    char tmp_path[] = "/tmp/fftspec-XXXXXX";
-    int mode = 0, weighting = 0, fill = 0, quiet = imd_arg_given(&doc, &args, "quiet");
-    double t0 = NAN, t1 = NAN, taper = 0, alias_limit = 0.05, bt0 = NAN, bt1 = NAN;
-    long npeaks = 3;
-    assignment low[32], to[32], add[32];
-    int nlow = 0, nto = 0, nadd = 0;
-    const char *wisdom = imd_arg_str(&doc, &args, "wisdom");
+    imd_buf summary = {0};
     const char *source = args.noperands ? args.operand[0] : "(standard input)";
-
-    if (imd_arg_choice(&doc, &args, "mode", "spectrum peaks partitions filter", &mode, &err) ||
-        imd_arg_choice(&doc, &args, "weighting", imd_window_words, &weighting, &err) ||
-        imd_arg_choice(&doc, &args, "fill", "none linear", &fill, &err) ||
-        imd_arg_double(&doc, &args, "t0", -1e12, 1e12, &t0, &err) ||
-        imd_arg_double(&doc, &args, "t1", -1e12, 1e12, &t1, &err) ||
-        imd_arg_double(&doc, &args, "bias-t0", -1e12, 1e12, &bt0, &err) ||
-        imd_arg_double(&doc, &args, "bias-t1", -1e12, 1e12, &bt1, &err) ||
-        imd_arg_double(&doc, &args, "taper", 0, 1e9, &taper, &err) ||
-        imd_arg_double(&doc, &args, "alias-limit", 0, 1, &alias_limit, &err) ||
-        imd_arg_long(&doc, &args, "peaks", 1, 1000, &npeaks, &err) ||
-        parse_assignments("lowpass", imd_arg_str(&doc, &args, "lowpass"), low, 32, &nlow, &err) ||
-        parse_assignments("bias-to", imd_arg_str(&doc, &args, "bias-to"), to, 32, &nto, &err) ||
-        parse_assignments("bias-add", imd_arg_str(&doc, &args, "bias-add"), add, 32, &nadd, &err))
+    const char *plot_file = imd_arg_str(&doc, &args, "plot");
+    const char *wisdom = imd_arg_str(&doc, &args, "wisdom");
+    imd_fftspec_opts_init(&o);
+    if (parse(&args, &o, &err) ||
+        imd_fftspec_open(&fs, args.noperands ? args.operand[0] : NULL, &o, &err) ||
+        imd_fftspec_compute(&fs, &err) || imd_out_init(&out, stdout, NULL, &err))
         goto fail;
-    unsigned quantities = 0;
-    {
-        char copy[256];
-        snprintf(copy, sizeof copy, "%s", imd_arg_str(&doc, &args, "quantities"));
-        for (char *save, *q = strtok_r(copy, ",", &save); q; q = strtok_r(NULL, ",", &save)) {
-            int k = imd_word_index(imd_quantity_words, q, strlen(q));
-            if (k < 0) {
-                imd_err_set(&err, IMD_EUSAGE, NULL, 0,
-                            "option '--quantities': '%s' is not one of: %s", q, imd_quantity_words);
-                goto fail;
-            }
-            quantities |= 1u << k;
-        }
-        if (!quantities) {
-            imd_err_set(&err, IMD_EUSAGE, NULL, 0, "option '--quantities' names none");
-            goto fail;
-        }
-    }
-    if (mode != MODE_SPECTRUM && imd_arg_given(&doc, &args, "plot")) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--plot draws spectra: it needs --mode spectrum");
+    for (int c = 0; o.mode == IMD_FFTSPEC_SPECTRUM && c < fs.ncols; c++)
+        if (fs.c[c].alias_share > o.alias_limit && !imd_arg_given(&doc, &args, "quiet"))
+            fprintf(stderr, "fftspec: %s: %.1f%% of its variance lies at 0.8-1.0 of the Nyquist "
+                            "frequency (%g Hz): aliasing likely\n",
+                    imd_fftspec_name(&fs, c), 100 * fs.c[c].alias_share, fs.rate / 2);
+    imd_fftspec_summary(&fs, &summary);
+    if (imd_buf_check(&summary, "the summary", &err))
         goto fail;
-    }
-    if (mode == MODE_FILTER && nlow + nto + nadd == 0) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "filter mode needs --lowpass, --bias-to or --bias-add");
-        goto fail;
-    }
-    if (mode != MODE_FILTER && nlow + nto + nadd > 0) {
-        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--lowpass and --bias-* need --mode filter");
-        goto fail;
-    }
-    char columns[2048];
-    const char *cols = imd_arg_str(&doc, &args, "columns");
-    if (mode == MODE_FILTER && !cols) {
-        const assignment *groups[3] = {low, to, add};
-        int counts[3] = {nlow, nto, nadd};
-        filter_columns(columns, sizeof columns, groups, counts);
-        cols = columns;
-    }
-    if (wisdom)
-        fftw_import_wisdom_from_filename(wisdom); /* absent on the first run: that is fine */
-    unsigned flags = imd_arg_given(&doc, &args, "measure") ? FFTW_MEASURE : FFTW_ESTIMATE;
-    if (imd_fftspec_open(&fs, args.noperands ? args.operand[0] : NULL, cols, t0, t1, fill,
-                         (imd_window)weighting, flags, &err) ||
-        imd_out_init(&out, stdout, NULL, &err))
-        goto fail;
-    if (mode != MODE_FILTER) /* only filtering writes the cells back */
-        imd_table_drop_cells(&fs.table);
-
-    size_t n = fs.i1 - fs.i0;
-    char summary[2048], list[2048];
-    size_t used = 0;
-    double T = (double)n / fs.rate;
-    char notes[32][512]; /* metadata known only after the work: written after the history */
-    int nnotes = 0;
     imd_out_provenance(&out, &fs.table.in);
-    if (mode == MODE_FILTER) {
-        used = 0;
-        for (int i = 0; i < nlow; i++) {
-            int c = imd_fftspec_index(&fs, low[i].column);
-            if (c < 0) {
-                imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--lowpass: no column '%s' loaded", low[i].column);
-                goto fail;
-            }
-            imd_fftspec_lowpass(&fs, c, low[i].value, taper);
-            used += (size_t)snprintf(summary + used, sizeof summary - used, "%slow-pass %s at %g Hz",
-                                     used ? "; " : "", low[i].column, low[i].value);
-        }
-        size_t ba = fs.i0, bb = fs.i1;
-        while (!isnan(bt0) && ba < fs.table.nrows && fs.times[ba] < bt0 - 1e-9 / fs.rate)
-            ba++;
-        if (!isnan(bt1))
-            for (bb = ba; bb < fs.table.nrows && fs.times[bb] <= bt1 + 1e-9 / fs.rate;)
-                bb++;
-        for (int g = 0; g < 2; g++)
-            for (int i = 0; i < (g ? nadd : nto); i++) {
-                const assignment *a = g ? &add[i] : &to[i];
-                int c = imd_fftspec_index(&fs, a->column);
-                if (c < 0) {
-                    imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--bias: no column '%s' loaded", a->column);
-                    goto fail;
-                }
-                double mean = imd_fftspec_mean(&fs, c, ba, bb);
-                double corr = g ? a->value : a->value - mean;
-                if (!isfinite(corr)) {
-                    imd_err_set(&err, IMD_EINPUT, fs.table.in.name, 0,
-                                "column '%s' has no sample in the bias window", a->column);
-                    goto fail;
-                }
-                imd_fftspec_add(&fs, c, corr);
-                char m[32], k[32], ta[32], tb[32];
-                imd_format_double(m, sizeof m, mean);
-                imd_format_double(k, sizeof k, corr);
-                imd_format_double(ta, sizeof ta, fs.times[ba]);
-                imd_format_double(tb, sizeof tb, fs.times[bb - 1]);
-                if (nnotes < 32)
-                    snprintf(notes[nnotes++], sizeof notes[0],
-                             "%.95s mean=%.31s t0=%.31s t1=%.31s correction=%.31s%s", a->column, m, ta, tb, k,
-                             g ? " (given)" : " (to the preferred mean)");
-                used += (size_t)snprintf(summary + used, sizeof summary - used, "%sbias %s %+g",
-                                         used ? "; " : "", a->column, corr);
-            }
-        imd_out_history(&out, doc.name, doc.version, args.history, summary);
-        for (int i = 0; i < nnotes; i++)
-            imd_out_meta(&out, "fftspec.bias", "%s", notes[i]);
-        for (int i = 0; i < nlow; i++)
-            imd_out_meta(&out, "fftspec.lowpass", "%s cutoff_Hz=%g taper_Hz=%g", low[i].column,
-                         low[i].value, taper);
-    } else {
-        static const char *const names[] = {"spectrum", "peaks", "partitions"};
-        char df[32], Ts[32], ta[32], tb[32];
-        imd_format_double(df, sizeof df, fs.rate / (double)n);
-        imd_format_double(Ts, sizeof Ts, T);
-        imd_format_double(ta, sizeof ta, fs.times[fs.i0]);
-        imd_format_double(tb, sizeof tb, fs.times[fs.i1 - 1]);
-        snprintf(summary, sizeof summary, "%s: columns=%d samples=%zu t=%s..%s s",
-                 names[mode], fs.ncols, n, ta, tb);
-        imd_out_history(&out, doc.name, doc.version, args.history, summary);
-        imd_out_meta(&out, "fftspec.window", "t0=%s t1=%s samples=%zu T_s=%s df_Hz=%s", ta, tb,
-                     n, Ts, df);
-        imd_out_meta(&out, "fftspec.weighting", "%s", weighting ? "hann" : "uniform");
-    }
-    used = 0;
-    for (int c = 0; c < fs.ncols; c++)
-        if (fs.nfilled[c])
-            used += (size_t)snprintf(list + used, sizeof list - used, "%s%s=%zu", used ? " " : "",
-                                     fs.table.in.cols[fs.col[c]], fs.nfilled[c]);
-    if (used)
-        imd_out_meta(&out, "fftspec.filled", "%s", list);
-
-    if (mode == MODE_SPECTRUM) {
-        double share[IMD_FFTSPEC_MAX_COLUMNS];
-        if (imd_fftspec_alias(&fs, share, &err))
-            goto fail;
-        used = 0;
-        for (int c = 0; c < fs.ncols; c++) {
-            char v[32];
-            imd_format_double(v, sizeof v, share[c]);
-            used += (size_t)snprintf(list + used, sizeof list - used, "%s%s=%s", used ? " " : "",
-                                     fs.table.in.cols[fs.col[c]], v);
-            if (share[c] > alias_limit && !quiet)
-                fprintf(stderr, "fftspec: %s: %.1f%% of its variance lies at 0.8-1.0 of the "
-                                "Nyquist frequency (%g Hz): aliasing likely\n",
-                        fs.table.in.cols[fs.col[c]], 100 * share[c], fs.rate / 2);
-        }
-        imd_out_meta(&out, "fftspec.alias_share", "%s", list);
-        if (imd_fftspec_spectra(&fs, &out, quantities, &err))
-            goto fail;
-        if (imd_arg_given(&doc, &args, "plot")) {
-            /* gnuplot reads the spectra from a file of their own */
-            imd_out file_out = {0};
-            if (imd_tmp_stream_open(tmp_path, &tmp, &file_out, &err))
-                goto fail;
-            imd_status st = imd_fftspec_spectra(&fs, &file_out, IMD_Q_ALL, &err); /* the plot reads column 5 of each */
-            if (!st)
-                st = imd_out_flush(&file_out, &err);
-            imd_out_free(&file_out);
-            fclose(tmp);
-            tmp = NULL;
-            if (st || plot(&fs, tmp_path, imd_arg_str(&doc, &args, "plot"), source, &err))
-                goto fail;
-        }
-    } else if (mode == MODE_PEAKS) {
-        if (imd_fftspec_peaks(&fs, &out, (int)npeaks, &err))
-            goto fail;
-    } else if (mode == MODE_PARTITIONS) {
-        const char *p = imd_arg_str(&doc, &args, "partition");
-        char *end;
-        double len = strtod(p, &end), step = 0;
-        if (*end == ':')
-            step = strtod(end + 1, &end);
-        if (*end || !(len > 0) || !(step > 0)) {
-            imd_err_set(&err, IMD_EUSAGE, NULL, 0, "option '--partition': '%s' is not LEN:STEP", p);
-            goto fail;
-        }
-        if (imd_fftspec_partitions(&fs, &out, len, step, &err))
-            goto fail;
-    } else {
-        imd_fftspec_write(&fs, &out);
-    }
-    if (imd_out_flush(&out, &err))
+    imd_out_history(&out, doc.name, doc.version, args.history, imd_buf_str(&summary));
+    imd_fftspec_write_meta(&fs, &out);
+    imd_fftspec_write_body(&fs, &out);
+    if (imd_out_flush(&out, &err) || (plot_file && plot(&fs, plot_file, source, &err)) ||
+        (wisdom && imd_wisdom_save(wisdom, &err)))
         goto fail;
-    if (wisdom)
-        fftw_export_wisdom_to_filename(wisdom);
     status = IMD_EXIT_OK;
     goto done;
 fail:
     status = imd_tool_fail(&doc, &err);
 done:
-    if (tmp)
-        fclose(tmp);
-    if (strcmp(tmp_path, "/tmp/fftspec-XXXXXX") != 0)
-        remove(tmp_path);
+    imd_buf_free(&summary);
     imd_out_free(&out);
     imd_fftspec_free(&fs);
+    imd_fftspec_opts_free(&o);
     fftw_cleanup();
     imd_args_free(&args);
     return status;

@@ -61,7 +61,10 @@ int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err)
 
 FILE *imd_gnuplot_open(imd_err *err)
 {
-    FILE *gp = popen("gnuplot", "w");
+    /* gnuplot writes a picture to its standard output when it cannot open the
+     * file: never into our stream.  Its messages would be many lines: the one
+     * line is ours (imd_gnuplot_close), and the file is checked before (imd_writable). */
+    FILE *gp = popen("exec gnuplot >/dev/null 2>&1", "w");
     if (!gp) {
         imd_err_set(err, IMD_EIO, NULL, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
         return NULL;

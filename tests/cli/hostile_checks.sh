@@ -21,5 +21,29 @@ long_line) # 10 MB without a newline: refused at 4 MiB, not read whole into memo
   head -c 10000000 /dev/zero | tr '\0' a | fftspec ;;
 dumps) # 0.8 MB of "00E0 00": each line a new dump (570 MB before), refused at the 17th
   awk 'BEGIN { for (i = 0; i < 100000; i++) print "00E0 00" }' | decode -q ;;
+long_names) # 20 columns with 1500-character names, all corrected: a stack overflow in fftspec
+  awk 'BEGIN { n = ""; for (i = 0; i < 1500; i++) n = n "x"
+    printf "t_s"; for (c = 0; c < 20; c++) printf ",c%02d_%s_m", c, n; print ""
+    for (r = 0; r < 8; r++) { printf "%g", r / 10; for (c = 0; c < 20; c++) printf ",%d", (r * c) % 7; print "" } }' > "$IMD_WORK/in.csv"
+  add=$(head -1 "$IMD_WORK/in.csv" | tr , '\n' | tail -n +2 | sed 's/$/=1/' | paste -sd, -)
+  fftspec -m filter --bias-add "$add" "$IMD_WORK/in.csv" > "$IMD_WORK/out.csv" || exit 1
+  n=$(grep -c "^#@ fftspec.bias c[0-9][0-9]_x\{1500\}_m mean=" "$IMD_WORK/out.csv")
+  grep -q "^# fftspec .* --bias-add=$add " "$IMD_WORK/out.csv" && echo "$n bias lines, history whole" ;;
+huge) # values near 1e308: their spectra overflow a double (empty cells with status 0 before)
+  awk -F, 'BEGIN { OFS = "," } /^[0-9]/ { $2 = $2 * 1e307 } { print }' tests/data/tones.csv |
+    fftspec -m "$2" --partition 3.2:1.6 ;;
+denormal) # a time step of 5e-324 s: an infinite rate (empty frequency cells before)
+  printf 't_s,a_m\n0,1\n5e-324,2\n1e-323,1\n' | fftspec ;;
+plot_missing_dir) # refused before any input is read; gnuplot's error and SVG went into the stream
+  fftspec --plot "$IMD_WORK/no/such/dir/x.svg" tests/data/tones.csv > "$IMD_WORK/out"
+  status=$?
+  echo "standard output: $(wc -c < "$IMD_WORK/out") bytes"
+  exit $status ;;
+not_wisdom) # a file that is not FFTW wisdom is refused and left as it was (it was overwritten)
+  echo "my notes" > "$IMD_WORK/w"
+  fftspec --wisdom "$IMD_WORK/w" tests/data/tones.csv > /dev/null
+  status=$?
+  cat "$IMD_WORK/w"
+  exit $status ;;
 *) echo "hostile_checks.sh: no case $1"; exit 2 ;;
 esac
