@@ -6,6 +6,7 @@
 #include "imd_opt.h"
 
 #include "imd_frames.h"
+#include "imd_tape.h"
 
 const char imd_eol_words[] = "crlfnul crlf lf cr lfcr";
 const char imd_parity_words[] = "none even odd mark";
@@ -110,18 +111,86 @@ static void emit_leader(emitter *e, const imd_listing_style *s)
         emit_eol(e, s->eol);
 }
 
-imd_status imd_listing_write(FILE *out, const imd_layout *L, const uint8_t *ram,
-                             const imd_listing_style *s, imd_err *err)
+static imd_range dumped(const imd_layout *L, const imd_listing_style *s)
 {
-    imd_range range = s->range;
-    if (range.first == 0 && range.last == 0)
-        range = L->data;
-    if (range.first < L->ram.first || range.last > L->ram.last)
+    return s->range.first == 0 && s->range.last == 0 ? L->data : s->range;
+}
+
+/* A title decode reads back as the title, and only as that. */
+static imd_status title_check(const imd_layout *L, const char *title, imd_err *err)
+{
+    size_t n = strlen(title);
+    for (size_t i = 0; i < n; i++)
+        if ((unsigned char)title[i] < 0x20 || (unsigned char)title[i] > 0x7E)
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                               "option '--title': byte 0x%02X: a title is printable text on one "
+                               "line",
+                               (unsigned char)title[i]);
+    imd_line line;
+    static const char *const reads_as[] = {
+        [IMD_LINE_BLANK] = "a blank line", [IMD_LINE_PROMPT] = "the monitor's prompt",
+        [IMD_LINE_DATA] = "a data line", [IMD_LINE_DAMAGED] = "a damaged data line"};
+    imd_line_kind kind = imd_tape_parse_line(title, n, &L->ram, &line);
+    if (kind != IMD_LINE_NOISE)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "option '--title': '%s' reads as %s: decode would not take it for "
+                           "the title",
+                           title, reads_as[kind]);
+    if (!imd_tape_is_title(title, n))
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "option '--title': '%.40s' reads as tape leader (a title has a digit "
+                           "or a letter other than R and X, and at most %d characters)",
+                           title, IMD_TAPE_LINE_MAX);
+    return IMD_OK;
+}
+
+imd_status imd_listing_style_check(const imd_layout *L, const imd_listing_style *s, imd_err *err)
+{
+    imd_range range = dumped(L, s);
+    if (range.first < L->ram.first || range.last > L->ram.last || range.last < range.first)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0, "the dumped range lies outside the memory");
     if (s->addr_digits < 3 || s->addr_digits > 8 ||
         (s->addr_digits < 8 && range.last >> (4 * s->addr_digits)))
         return imd_err_set(err, IMD_EUSAGE, NULL, 0, "%d address digits cannot show 0x%llX",
                            s->addr_digits, (unsigned long long)range.last);
+    imd_status st;
+    if (s->title && (st = title_check(L, s->title, err)))
+        return st;
+    int copies = s->copies > 0 ? s->copies : 1;
+    for (int i = 0; i < s->ndamage; i++) {
+        const imd_damage *d = &s->damage[i];
+        unsigned long long a = d->addr;
+        /* lines start at the range's first address, then at every multiple of 16 */
+        int starts = a >= range.first && a <= range.last && (a == range.first || a % 16 == 0);
+        if (d->dump < 1 || d->dump > copies)
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                               "option '--damage': entry %d (dump %d, 0x%04llX): the listing "
+                               "has %d dump%s",
+                               i + 1, d->dump, a, copies, copies > 1 ? "s" : "");
+        if (!starts)
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                               "option '--damage': entry %d (dump %d, 0x%04llX): no line starts "
+                               "there (lines start at 0x%04llX and at every multiple of 0x10 "
+                               "to 0x%04llX)",
+                               i + 1, d->dump, a, (unsigned long long)range.first,
+                               (unsigned long long)range.last);
+        for (int k = 0; k < i; k++)
+            if (s->damage[k].dump == d->dump && s->damage[k].addr == d->addr)
+                return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                                   "option '--damage': entries %d and %d damage the same line "
+                                   "(dump %d, 0x%04llX)",
+                                   k + 1, i + 1, d->dump, a);
+    }
+    return IMD_OK;
+}
+
+imd_status imd_listing_write(FILE *out, const imd_layout *L, const uint8_t *ram,
+                             const imd_listing_style *s, imd_err *err)
+{
+    imd_status st = imd_listing_style_check(L, s, err);
+    if (st)
+        return st;
+    imd_range range = dumped(L, s);
     const char *hex = s->lower ? "0123456789abcdef" : "0123456789ABCDEF";
     emitter e = {out, s->parity, 0};
     char text[160];
@@ -185,33 +254,46 @@ imd_status imd_listing_write(FILE *out, const imd_layout *L, const uint8_t *ram,
     return IMD_OK;
 }
 
+static imd_status damage_item(char *item, imd_damage *damage, int max, int *n, imd_err *err);
+
 imd_status imd_damage_parse(const char *list, imd_damage *damage, int max, int *n,
                                imd_err *err)
 {
-    char copy[1024];
-    snprintf(copy, sizeof copy, "%s", list);
+    char *copy = strdup(list); /* a list of any length, whole */
+    if (!copy)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     *n = 0;
-    for (char *item = strtok(copy, ","); item; item = strtok(NULL, ",")) {
-        char *end, *kind;
-        long dump = strtol(item, &end, 10);
-        unsigned long long addr = 0;
-        int ok = *n < max && end != item && *end == ':' && dump >= 1 && dump <= 1000;
-        if (ok) {
-            const char *a = end + 1;
-            addr = strtoull(a, &end, 0);
-            ok = end != a && *end == ':' && addr <= 0xFFFFFFFFULL;
-        }
-        kind = ok ? end + 1 : NULL;
-        if (!ok || !*kind)
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                               "option '--damage': '%s' is not DUMP:ADDR:KIND", item);
-        int k = imd_word_index(imd_damage_words, kind, strlen(kind));
-        if (k < 0)
-            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                               "option '--damage': '%s' is not one of: %s", kind,
-                               imd_damage_words);
-        damage[(*n)++] = (imd_damage){(int)dump, (uint64_t)addr, (imd_damage_kind)k};
-    }
-    return IMD_OK;
+    imd_status s = IMD_OK;
+    for (char *save, *item = strtok_r(copy, ",", &save); item && !s;
+         item = strtok_r(NULL, ",", &save))
+        s = damage_item(item, damage, max, n, err);
+    free(copy);
+    return s;
 }
 
+/* One "DUMP:ADDR:KIND" entry. */
+static imd_status damage_item(char *item, imd_damage *damage, int max, int *n, imd_err *err)
+{
+    char *end, *kind;
+    if (*n == max)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--damage': more than %d entries",
+                           max);
+    long dump = strtol(item, &end, 10);
+    unsigned long long addr = 0;
+    int ok = end != item && *end == ':' && dump >= 1 && dump <= 1000;
+    if (ok) {
+        const char *a = end + 1;
+        addr = strtoull(a, &end, 0);
+        ok = end != a && *end == ':' && addr <= 0xFFFFFFFFULL;
+    }
+    kind = ok ? end + 1 : NULL;
+    if (!ok || !*kind)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "option '--damage': '%s' is not DUMP:ADDR:KIND", item);
+    int k = imd_word_index(imd_damage_words, kind, strlen(kind));
+    if (k < 0)
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--damage': '%s' is not one of: %s",
+                           kind, imd_damage_words);
+    damage[(*n)++] = (imd_damage){(int)dump, (uint64_t)addr, (imd_damage_kind)k};
+    return IMD_OK;
+}

@@ -55,10 +55,21 @@ typedef struct imd_listing_style {
 /* The style of the F8 listings: CR LF NUL, 4-digit addresses, one copy dump. */
 imd_listing_style imd_listing_style_f8(void);
 
+/* Refused (IMD_EUSAGE, before anything is written): a title that decode would
+ * not read back as the title (one that reads as a data line, a damaged one,
+ * the prompt, leader or a blank line, or holds a control character or more
+ * than IMD_TAPE_LINE_MAX characters), a damage entry that matches no line
+ * (a dump beyond the copies, an address where no line starts) or the line of
+ * another, address digits that cannot show the range. */
+imd_status imd_listing_style_check(const imd_layout *layout, const imd_listing_style *style,
+                                   imd_err *err);
+
+/* Write the listing (after imd_listing_style_check). */
 imd_status imd_listing_write(FILE *out, const imd_layout *layout, const uint8_t *ram,
                              const imd_listing_style *style, imd_err *err);
 
-/* "DUMP:ADDR:KIND,..." (as encode's --damage) into damage[0..max); *n set. */
+/* "DUMP:ADDR:KIND,..." (as encode's --damage), of any length, into
+ * damage[0..max); *n set; more than max entries is IMD_EUSAGE. */
 imd_status imd_damage_parse(const char *list, imd_damage *damage, int max, int *n, imd_err *err);
 
 /* Words of the --eol, --parity and --damage choices, for tools' option tables. */

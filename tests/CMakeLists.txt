@@ -502,3 +502,9 @@ imd_cli(hostile_fftspec_wisdom_no_dir 4 --one-line --stderr "FFTW wisdom cannot 
 imd_cli(hostile_fftspec_wisdom_dev_full 4 --one-line --stderr "fftspec: /dev/full: FFTW wisdom cannot be written: it is not a regular file" -- fftspec --wisdom /dev/full ${TONES})
 imd_cli(hostile_fftspec_not_wisdom 3 --stdout-has "my notes" --one-line --stderr "not FFTW wisdom: left as it is" -- ${HOSTILE} not_wisdom)
 imd_cli(hostile_fftspec_plot_missing_dir 4 --stdout-has "standard output: 0 bytes" --one-line --stderr "the picture cannot be written: no directory" -- ${HOSTILE} plot_missing_dir)
+# encode: a title that decodes as data, damage that matches no line
+imd_cli(hostile_encode_title_data 2 --one-line --stderr "encode: option '--title': '0010 00 00 00' reads as a data line" -- encode ${TINY} --title "0010 00 00 00" tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_title_prompt 2 --one-line --stderr "reads as the monitor's prompt" -- encode ${TINY} --title ">D 0010 003F" tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_damage_dump 2 --one-line --stderr "option '--damage': entry 1 (dump 3, 0x0010): the listing has 2 dumps" -- encode ${TINY} --damage 3:0x10:nonhex tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_damage_nowhere 2 --one-line --stderr "option '--damage': entry 2 (dump 1, 0x0011): no line starts there" -- encode ${TINY} --damage 1:0x10:cut,1:0x11:short tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_damage_twice 2 --one-line --stderr "entries 1 and 2 damage the same line" -- encode ${TINY} --damage 1:0x20:cut,1:0x20:long tests/golden/decode_tiny.csv)

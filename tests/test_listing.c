@@ -284,9 +284,80 @@ static void test_large_layout(void)
     free(codes);
 }
 
+/* What encode refuses before writing: a title decode would read as something
+ * else (--title '0010 00 00 00' wrote a listing that decoded it as data), a
+ * damage entry that matches no line (ignored silently before). */
+static void test_style_check(void)
+{
+    imd_listing_style s = imd_listing_style_f8();
+    imd_err err = {0};
+    const struct { const char *title; const char *cause; } titles[] = {
+        {"0010 00 00 00", "reads as a data line"}, {"00E0 5G", "reads as a damaged data line"},
+        {">D 00E0", "the monitor's prompt"},       {"  ", "a blank line"},
+        {"RRRR XX", "reads as tape leader"},       {"DROP\t02", "byte 0x09"},
+        {"DROP 02\n00E0 01", "byte 0x0A"},       {"DROP 02  2 OCT 79  1330", NULL}};
+    for (size_t i = 0; i < sizeof titles / sizeof titles[0]; i++) {
+        s.title = titles[i].title;
+        imd_status st = imd_listing_style_check(&layout, &s, &err);
+        CHECK_INT(st, titles[i].cause ? IMD_EUSAGE : IMD_OK);
+        if (titles[i].cause && !strstr(err.msg, titles[i].cause))
+            fprintf(stderr, "  title '%s': %s\n", titles[i].title, err.msg);
+        CHECK(!titles[i].cause || strstr(err.msg, titles[i].cause) != NULL);
+    }
+    char long_title[600];
+    memset(long_title, 'T', sizeof long_title - 1);
+    long_title[sizeof long_title - 1] = '\0';
+    s.title = long_title;
+    CHECK_INT(imd_listing_style_check(&layout, &s, &err), IMD_EUSAGE); /* decode keeps 512 */
+    s.title = NULL;
+
+    /* the F8 data starts at 0x00E0: lines start there and at every multiple of 16 */
+    const struct { imd_damage d[2]; int n; const char *cause; } damage[] = {
+        {{{3, 0x0100, IMD_DAMAGE_CUT}}, 1, "entry 1 (dump 3, 0x0100): the listing has 2 dumps"},
+        {{{1, 0x0101, IMD_DAMAGE_CUT}}, 1, "entry 1 (dump 1, 0x0101): no line starts there"},
+        {{{1, 0x00D0, IMD_DAMAGE_CUT}}, 1, "no line starts there"},
+        {{{1, 0x1400, IMD_DAMAGE_CUT}}, 1, "no line starts there"},
+        {{{1, 0x0100, IMD_DAMAGE_CUT}, {1, 0x0100, IMD_DAMAGE_LONG}}, 2,
+         "entries 1 and 2 damage the same line"},
+        {{{1, 0x00E0, IMD_DAMAGE_CUT}, {2, 0x13F0, IMD_DAMAGE_LONG}}, 2, NULL}};
+    for (size_t i = 0; i < sizeof damage / sizeof damage[0]; i++) {
+        s.damage = damage[i].d;
+        s.ndamage = damage[i].n;
+        imd_status st = imd_listing_style_check(&layout, &s, &err);
+        CHECK_INT(st, damage[i].cause ? IMD_EUSAGE : IMD_OK);
+        if (damage[i].cause && !strstr(err.msg, damage[i].cause))
+            fprintf(stderr, "  damage %zu: %s\n", i, err.msg);
+        CHECK(!damage[i].cause || strstr(err.msg, damage[i].cause) != NULL);
+    }
+    /* the write refuses the same, before writing anything */
+    char *buf = NULL;
+    size_t len;
+    FILE *fp = open_memstream(&buf, &len);
+    s.damage = damage[0].d;
+    s.ndamage = 1;
+    CHECK_INT(imd_listing_write(fp, &layout, (uint8_t[0x1400]){0}, &s, &err), IMD_EUSAGE);
+    fclose(fp);
+    CHECK_INT(len, 0);
+    free(buf);
+
+    /* a --damage list of any length (it was cut at 1023 characters), at most `max` entries */
+    char list[70 * 16] = "";
+    for (int i = 0; i < 70; i++)
+        snprintf(list + strlen(list), sizeof list - strlen(list), "%s1:0x%04X:cut", i ? "," : "",
+                 0x0100 + 16 * i);
+    imd_damage d[80];
+    int n;
+    CHECK_INT(imd_damage_parse(list, d, 80, &n, &err), IMD_OK);
+    CHECK_INT(n, 70);
+    CHECK_INT(d[69].addr, 0x0100 + 16 * 69);
+    CHECK_INT(imd_damage_parse(list, d, 64, &n, &err), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--damage': more than 64 entries");
+}
+
 int main(void)
 {
     setup();
+    test_style_check();
     test_variants();
     test_damage_healed_and_not();
     test_frame_of_address();

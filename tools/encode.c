@@ -76,7 +76,7 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
             imd_status s = imd_in_double(in, (size_t)col[c], &x, &missing, err);
             if (s)
                 return s;
-            if (missing || x != (int)x || x < 0 || x > 4095)
+            if (missing || x != (int)x || x < 0 || x > IMD_CODE_MAX)
                 return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
                                    "column '%s': '%s' is not a code 0-4095", in->cols[col[c]],
                                    in->fields[col[c]]);
@@ -130,7 +130,9 @@ int main(int argc, char **argv)
     style.lower = imd_arg_given(&doc, &args, "lower");
     style.damage = damage;
 
+    /* the title and the damage are checked against the layout before the stream is read */
     if (imd_layout_read(&layout, imd_arg_str(&doc, &args, "layout"), &err) ||
+        imd_listing_style_check(&layout, &style, &err) ||
         imd_in_open(&in, args.noperands ? args.operand[0] : NULL, &err) ||
         read_codes(&in, &layout, &codes, &nframes, &err))
         goto fail;
@@ -139,10 +141,14 @@ int main(int argc, char **argv)
         imd_err_set(&err, IMD_ENOMEM, NULL, 0, "out of memory");
         goto fail;
     }
-    if (imd_pack_frames(&layout, codes, nframes, ram, &err) ||
-        imd_listing_write(stdout, &layout, ram, &style, &err)) {
-        if (!err.file[0])
+    if (imd_pack_frames(&layout, codes, nframes, ram, &err)) {
+        if (!err.file[0]) /* the frames are the input's */
             snprintf(err.file, sizeof err.file, "%s", in.name);
+        goto fail;
+    }
+    if (imd_listing_write(stdout, &layout, ram, &style, &err)) {
+        if (!err.file[0]) /* a failed write is the output's, not the input's */
+            snprintf(err.file, sizeof err.file, "(standard output)");
         goto fail;
     }
     status = IMD_EXIT_OK;
