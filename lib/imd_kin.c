@@ -367,8 +367,8 @@ static void read_inputs(const run_ctx *x, double t, inputs *in)
     in->wN = in->wN_dot = NAN;
     if (s->have_dp) {
         /* w_N = F1 F2(t) sqrt(2 dp / rho), dp in Pa (3.8.4); never the root of dp <= 0 */
-        double dp = (sample(s, IMD_KIN_DP, t) + c->bias[IMD_KIN_DP]) * 9.80665;
-        double ddp = sample_deriv(s, IMD_KIN_DP, t) * 9.80665, dF2, F2 = F2_at(c, t, &dF2);
+        double dp = (sample(s, IMD_KIN_DP, t) + c->bias[IMD_KIN_DP]) * IMD_G_N;
+        double ddp = sample_deriv(s, IMD_KIN_DP, t) * IMD_G_N, dF2, F2 = F2_at(c, t, &dF2);
         if (dp > 0) {
             double root = sqrt(2 * dp / c->rho);
             in->wN = c->F1 * F2 * root;

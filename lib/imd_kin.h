@@ -14,6 +14,10 @@
 
 #include "imd_err.h"
 
+/* Standard gravity, m/s^2 (the calibration tables' "Gn"); also the pascals
+ * in a millimetre of water (dp_mmH2O to Pa). */
+#define IMD_G_N 9.80665
+
 enum { IMD_KIN_P, IMD_KIN_Q, IMD_KIN_R, IMD_KIN_AX, IMD_KIN_AY, IMD_KIN_AZ, IMD_KIN_DP,
        IMD_KIN_NCH };
 

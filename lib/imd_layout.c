@@ -194,13 +194,13 @@ static int handle(void *user, const char *section, const char *name, const char 
         }
         bit = SEEN_FAULT_CHANNELS;
     } else if (strcmp(key, "fault.threshold_counts") == 0) {
-        if (parse_long(value, 1, 4095, &x) != 0)
-            return fail(ctx, "%s: '%s' is not a count 1-4095", key, value);
+        if (parse_long(value, 1, IMD_CODE_MAX, &x) != 0)
+            return fail(ctx, "%s: '%s' is not a count 1-" IMD_CODE_MAX_TEXT, key, value);
         L->fault_threshold = (int)x;
         bit = SEEN_THRESHOLD;
     } else if (strcmp(key, "fault.added_counts") == 0) {
-        if (parse_long(value, 1, 4095, &x) != 0)
-            return fail(ctx, "%s: '%s' is not a count 1-4095", key, value);
+        if (parse_long(value, 1, IMD_CODE_MAX, &x) != 0)
+            return fail(ctx, "%s: '%s' is not a count 1-" IMD_CODE_MAX_TEXT, key, value);
         L->fault_added = (int)x;
         bit = SEEN_ADDED;
     } else {

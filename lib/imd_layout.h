@@ -21,6 +21,9 @@
 
 /* The largest code of the 12-bit converter: codes are 0 to 4095 (seed App. C3). */
 #define IMD_CODE_MAX 4095
+#define IMD_CODE_STR_(x) #x
+#define IMD_CODE_STR(x) IMD_CODE_STR_(x)
+#define IMD_CODE_MAX_TEXT IMD_CODE_STR(IMD_CODE_MAX) /* "4095", for messages */
 
 typedef struct imd_range {
     uint64_t first, last; /* inclusive addresses */

@@ -22,9 +22,9 @@ imd_status imd_pack_frames(const imd_layout *L, const int *codes, uint64_t nfram
                            (unsigned long long)nframes, (unsigned long long)g.frames);
     uint64_t nreadings = nframes * (uint64_t)L->nchannels;
     for (uint64_t i = 0; i < nreadings; i++)
-        if (codes[i] < 0 || codes[i] > 4095)
+        if (codes[i] < 0 || codes[i] > IMD_CODE_MAX)
             return imd_err_set(err, IMD_EINPUT, NULL, 0,
-                               "frame %llu, channel %s: code %d is not 0-4095",
+                               "frame %llu, channel %s: code %d is not 0-" IMD_CODE_MAX_TEXT,
                                (unsigned long long)(i / (uint64_t)L->nchannels),
                                L->channel[i % (uint64_t)L->nchannels], codes[i]);
     imd_data_walk walk = {0};

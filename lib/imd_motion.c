@@ -110,5 +110,5 @@ void imd_motion_accelerometers(const double a[3], const double w[3], const doubl
 double imd_motion_pitot(double w, double F, double rho)
 {
     double wN = w / F;
-    return wN > 0 ? rho * wN * wN / 2 / 9.80665 : 0;
+    return wN > 0 ? rho * wN * wN / 2 / IMD_G_N : 0;
 }

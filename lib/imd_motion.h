@@ -33,7 +33,7 @@ void imd_motion_velocity_body(const imd_motion *m, double t, double v[3]);
  * each accelerometer's position pos[i] in body axes, the component along its
  * own axis i (C2.4 with C2.6: a_O + w' x r + w x (w x r) + L_OI (0, 0, -g));
  * and the Pitot dp (mm of water) that gives the nose's axial speed with the
- * factors F (= F1 F2) and density rho: dp = rho (w_N / F)^2 / 2 / 9.80665
+ * factors F (= F1 F2) and density rho: dp = rho (w_N / F)^2 / 2 / g_n
  * (0 while the store moves tail first). */
 void imd_motion_sensors(const imd_motion *m, double t, const double pos[3][3], double g,
                         double F, double rho, double out[7]);
@@ -44,7 +44,7 @@ void imd_motion_sensors(const imd_motion *m, double t, const double pos[3][3], d
 void imd_motion_accelerometers(const double a[3], const double w[3], const double wd[3],
                                const double pos[3][3], const double g0[3], double out[3]);
 /* The Pitot dp (mm of water) that gives the axial airspeed w at the nose with the factors
- * F = F1 F2 and density rho (Sec. 3.8.4): rho (w / F)^2 / 2 / 9.80665; 0 tail first. */
+ * F = F1 F2 and density rho (Sec. 3.8.4): rho (w / F)^2 / 2 / g_n; 0 tail first. */
 double imd_motion_pitot(double w, double F, double rho);
 
 #endif

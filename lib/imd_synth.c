@@ -211,8 +211,8 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
             /* beyond the converter's range (or the curve's): it saturates */
             int code = isinf(volts) ? -1 : imd_calib_code(set, L->mux[ch], volts);
             if (code < 0)
-                code = volts > 0 ? 4095 : 0;
-            truth->saturated += code == 0 || code == 4095;
+                code = volts > 0 ? IMD_CODE_MAX : 0;
+            truth->saturated += code == 0 || code == IMD_CODE_MAX;
             truth->codes[i * (uint64_t)nch + (uint64_t)ch] = code;
         }
     }
@@ -230,7 +230,7 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
         int in_region = (b0 >= L->fault_region.first && b0 <= L->fault_region.last) ||
                         (b0 + 1 >= L->fault_region.first && b0 + 1 <= L->fault_region.last);
         if (!L->fault_channel[ch] || !in_region || L->nreserved || truth->faulty[r] != truth->codes[r] ||
-            truth->codes[r] + L->fault_added > 4095)
+            truth->codes[r] + L->fault_added > IMD_CODE_MAX)
             continue;
         truth->faulty[r] += L->fault_added;
         f++;

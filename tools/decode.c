@@ -97,7 +97,7 @@ static imd_status apply_overrides(imd_layout *L, const imd_args *args, imd_err *
     imd_status s = imd_arg_double(&doc, args, "rate", 1e-6, 1e9, &L->rate_hz, err);
     long threshold = L->fault_threshold;
     if (!s)
-        s = imd_arg_long(&doc, args, "fault-threshold", 1, 4095, &threshold, err);
+        s = imd_arg_long(&doc, args, "fault-threshold", 1, IMD_CODE_MAX, &threshold, err);
     L->fault_threshold = (int)threshold;
     const char *reserved = imd_arg_str(&doc, args, "reserved");
     if (s || !reserved)

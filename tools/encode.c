@@ -78,7 +78,7 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
                 return s;
             if (missing || x != (int)x || x < 0 || x > IMD_CODE_MAX)
                 return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                                   "column '%s': '%s' is not a code 0-4095", in->cols[col[c]],
+                                   "column '%s': '%s' is not a code 0-" IMD_CODE_MAX_TEXT, in->cols[col[c]],
                                    in->fields[col[c]]);
             (*codes)[*nframes * (uint64_t)L->nchannels + (uint64_t)c] = (int)x;
         }
