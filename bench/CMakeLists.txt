@@ -1,7 +1,7 @@
 # Benchmarks: programs that measure and print one table (docs/performance.md):
 #   cmake --build build --target bench
 # Each program also runs alone and prints the table's header first.
-foreach(b decode calib fftspec kin pipeline sim)
+foreach(b decode calib fftspec kin pipeline sim hostile)
   add_executable(bench_${b} bench_${b}.c)
   target_link_libraries(bench_${b} PRIVATE imudrop)
 endforeach()
@@ -22,7 +22,8 @@ add_custom_target(bench
   COMMAND ${quiet} $<TARGET_FILE:bench_pipeline> $<TARGET_FILE_DIR:decode> ${PROJECT_SOURCE_DIR}/drops/demo/demo.lst ${IMD_CALIB_DIR} ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/numpy_chain.py
   COMMAND ${quiet} $<TARGET_FILE:bench_sim> $<TARGET_FILE:sim> ${PROJECT_SOURCE_DIR}/drops/models/baseline.ini
   COMMAND check_num 3000000
-  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim check_num decode calib fftspec kin kinfit sim
+  COMMAND ${quiet} $<TARGET_FILE:bench_hostile> $<TARGET_FILE_DIR:decode> ${CMAKE_BINARY_DIR}
+  DEPENDS bench_decode bench_calib bench_fftspec bench_kin bench_pipeline bench_sim bench_hostile check_num decode calib fftspec kin kinfit sim
   USES_TERMINAL
   COMMENT "Benchmarks (docs/performance.md)")
 
