@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 int imd_parse_range(const char *s, imd_range *range)
 {
@@ -267,6 +268,10 @@ imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err)
 {
     IMD_ERR_NONNULL(err);
     memset(layout, 0, sizeof *layout);
+    /* a device (/dev/zero, /dev/urandom) is no layout and would be read for ever */
+    struct stat st;
+    if (stat(path, &st) == 0 && (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)))
+        return imd_err_set(err, IMD_EINPUT, path, 0, "a device, not a layout file");
     parse_ctx ctx = {.layout = layout, .path = path, .err = err};
     int rc = imd_ini_parse(path, handle, &ctx, &ctx.line);
     if (rc < 0)

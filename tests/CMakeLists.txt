@@ -508,3 +508,4 @@ imd_cli(hostile_encode_title_prompt 2 --one-line --stderr "reads as the monitor'
 imd_cli(hostile_encode_damage_dump 2 --one-line --stderr "option '--damage': entry 1 (dump 3, 0x0010): the listing has 2 dumps" -- encode ${TINY} --damage 3:0x10:nonhex tests/golden/decode_tiny.csv)
 imd_cli(hostile_encode_damage_nowhere 2 --one-line --stderr "option '--damage': entry 2 (dump 1, 0x0011): no line starts there" -- encode ${TINY} --damage 1:0x10:cut,1:0x11:short tests/golden/decode_tiny.csv)
 imd_cli(hostile_encode_damage_twice 2 --one-line --stderr "entries 1 and 2 damage the same line" -- encode ${TINY} --damage 1:0x20:cut,1:0x20:long tests/golden/decode_tiny.csv)
+imd_cli(hostile_layout_dev_zero 3 --one-line --stderr "decode: /dev/zero: a device, not a layout file" -- decode -l /dev/zero tests/data/tiny.lst)

@@ -103,6 +103,9 @@ static void test_errors(void)
     imd_err err = {0};
     CHECK_INT(imd_layout_read(&L, "/nonexistent/layout.ini", &err), IMD_EIO);
     CHECK(strstr(err.msg, "cannot open") != NULL);
+    /* /dev/zero was read for ever */
+    CHECK_INT(imd_layout_read(&L, "/dev/zero", &err), IMD_EINPUT);
+    CHECK_STR(err.msg, "a device, not a layout file");
 }
 
 static void test_walk(void)
