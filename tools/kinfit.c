@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_buf.h"
 #include "imd_fit.h"
 #include "imd_table.h"
 #include "imd_tool.h"
@@ -306,6 +307,7 @@ int main(int argc, char **argv)
     imd_kin_signals sig = {0};
     imd_fit_result res = {0};
     imd_out out = {0};
+    imd_buf summary = {0};
     double rate, release = 0;
     long min_rows, max_iter, mc;
 
@@ -361,24 +363,25 @@ int main(int argc, char **argv)
     if (imd_out_init(&out, stdout, NULL, &err))
         goto fail;
     imd_out_provenance(&out, &table.in);
-    char summary[512], s[64], v[32], se[32];
-    int len = snprintf(summary, sizeof summary, "bias corrections of %s:",
-                       cfg.name[0] ? cfg.name : "-");
-    for (int j = 0; j < res.npar && len > 0 && (size_t)len < sizeof summary; j++)
-        len += snprintf(summary + len, sizeof summary - (size_t)len, " %s %.4g +- %.2g",
-                        imd_kin_channel[res.ch[j]], res.value[j], 1.96 * res.se[j]);
-    if (len > 0 && (size_t)len < sizeof summary)
-        snprintf(summary + len, sizeof summary - (size_t)len, " (95 %%); %ld runs%s", res.runs,
-                 flag[0] ? "; flagged: fallen past the release altitude" : "");
-    imd_out_history(&out, doc.name, doc.version, args.history, summary);
+    char s[64], v[32], se[32];
+    imd_buf_printf(&summary, "bias corrections of %s:", cfg.name[0] ? cfg.name : "-");
+    for (int j = 0; j < res.npar; j++)
+        imd_buf_printf(&summary, " %s %.4g +- %.2g", imd_kin_channel[res.ch[j]], res.value[j],
+                       1.96 * res.se[j]);
+    imd_buf_printf(&summary, " (95 %%); %ld runs%s", res.runs,
+                   flag[0] ? "; flagged: fallen past the release altitude" : "");
+    if (imd_buf_check(&summary, "the summary", &err))
+        goto fail;
+    imd_out_history(&out, doc.name, doc.version, args.history, imd_buf_str(&summary));
     imd_out_meta(&out, "kinfit.drop", "%s", cfg.name[0] ? cfg.name : "-");
-    {
-        char freel[128] = "";
-        for (int j = 0; j < res.npar; j++)
-            snprintf(freel + strlen(freel), sizeof freel - strlen(freel), "%s%s", j ? " " : "",
-                     imd_kin_channel[res.ch[j]]);
-        imd_out_meta(&out, "kinfit.free", "%s", freel);
+    imd_buf_reset(&summary);
+    for (int j = 0; j < res.npar; j++) {
+        imd_buf_sep(&summary, " ");
+        imd_buf_puts(&summary, imd_kin_channel[res.ch[j]]);
     }
+    if (imd_buf_check(&summary, "the free corrections", &err))
+        goto fail;
+    imd_out_meta(&out, "kinfit.free", "%s", imd_buf_str(&summary));
     for (int j = 0; j < res.npar; j++) {
         char lo[32], hi[32], st[32], sf[32], sa[32], sw[32];
         number(v, sizeof v, res.value[j]);
@@ -491,9 +494,11 @@ int main(int argc, char **argv)
 fail:
     status = imd_tool_fail(&doc, &err);
 done:
+    imd_buf_free(&summary);
     imd_out_free(&out);
     imd_fit_free(&res);
     imd_kin_signals_free(&sig);
     imd_table_free(&table);
+    imd_args_free(&args);
     return status;
 }
