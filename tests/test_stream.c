@@ -241,6 +241,8 @@ static void test_codes(void)
     CHECK(strncmp(a, "1,,0,1,2,3,4,5,6\n1,7,8,9,10,", 28) == 0);
     free(a);
     free(b);
+}
+
 /* A file of `n` bytes: `head`, then `fill` repeated. */
 static const char *write_big(const char *name, const char *head, char fill, size_t n)
 {
