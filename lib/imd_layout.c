@@ -1,11 +1,13 @@
 #include "imd_layout.h"
 
+#include "imd_frames.h"
 #include "imd_ini.h"
 
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 int imd_parse_range(const char *s, imd_range *range)
 {
@@ -115,6 +117,12 @@ static imd_status value_of(imd_ini *ini, int k, const char *value, const double 
         imd_range r;
         if (imd_parse_range(value, &r) != 0)
             return fail(ini, "%s: '%s' is not an address range FIRST-LAST", key, value);
+        if (r.last > IMD_ADDR_MAX)
+            return fail(ini, "%s: '%s': a listing's addresses have at most 8 hex digits", key,
+                        value);
+        if (r.last - r.first >= IMD_RAM_MAX)
+            return fail(ini, "%s: '%s' spans more than 64 MiB: no recorder's memory does (the "
+                        "limit is in docs/formats.md)", key, value);
         *(k == L_RAM ? &L->ram : k == L_DATA ? &L->data : &L->fault_region) = r;
     } else if (k == L_RESERVED) {
         int n = split_words(value, ranges[0], sizeof ranges[0], IMD_MAX_RANGES);
@@ -168,8 +176,8 @@ static imd_status value_of(imd_ini *ini, int k, const char *value, const double 
             L->fault_channel[c] = 1;
         }
     } else { /* L_THRESHOLD, L_ADDED */
-        if (parse_long(value, 1, 4095, &x) != 0)
-            return fail(ini, "%s: '%s' is not a count 1-4095", key, value);
+        if (parse_long(value, 1, IMD_CODE_MAX, &x) != 0)
+            return fail(ini, "%s: '%s' is not a count 1-" IMD_CODE_MAX_TEXT, key, value);
         *(k == L_THRESHOLD ? &L->fault_threshold : &L->fault_added) = (int)x;
     }
     return IMD_OK;
@@ -187,6 +195,11 @@ static imd_status check(imd_layout *L, const parse_ctx *ctx, const char *path, i
     if (nmux != L->nchannels)
         return imd_err_set(err, IMD_EINPUT, path, 0,
                            "[scan] mux lists %d numbers for %d channels", nmux, L->nchannels);
+    return imd_layout_check(L, path, err);
+}
+
+imd_status imd_layout_check(imd_layout *L, const char *path, imd_err *err)
+{
     if (L->data.first < L->ram.first || L->data.last > L->ram.last)
         return imd_err_set(err, IMD_EINPUT, path, 0, "[memory] data lies outside ram");
     qsort(L->reserved, (size_t)L->nreserved, sizeof L->reserved[0], by_first);
@@ -201,14 +214,23 @@ static imd_status check(imd_layout *L, const parse_ctx *ctx, const char *path, i
     }
     if (L->fault_region.last > L->ram.last || L->fault_region.first < L->ram.first)
         return imd_err_set(err, IMD_EINPUT, path, 0, "[fault] region lies outside ram");
-    if (imd_layout_data_bytes(L) < 3)
-        return imd_err_set(err, IMD_EINPUT, path, 0, "no room for a single reading");
+    imd_frame_geometry g = imd_frame_geometry_of(L);
+    if (g.frames == 0)
+        return imd_err_set(err, IMD_EINPUT, path, 0,
+                           "%llu data bytes outside the reserved regions hold no whole "
+                           "frame of %d channels: this is no recorder",
+                           (unsigned long long)g.data_bytes, L->nchannels);
     return IMD_OK;
 }
 
 imd_status imd_layout_read(imd_layout *layout, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(layout, 0, sizeof *layout);
+    /* a device (/dev/zero, /dev/urandom) is no layout and would be read for ever */
+    struct stat st;
+    if (stat(path, &st) == 0 && (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)))
+        return imd_err_set(err, IMD_EINPUT, path, 0, "a device, not a layout file");
     parse_ctx ctx = {.layout = layout};
     imd_status s = imd_ini_read(path, "layout", layout_keys, L_N, value_of, &ctx, err);
     return s ? s : check(layout, &ctx, path, err);

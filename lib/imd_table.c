@@ -25,6 +25,7 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
 
 imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
 {
+    IMD_ERR_NONNULL(err);
     memset(t, 0, sizeof *t);
     imd_status s = imd_in_open(&t->in, path, err);
     if (s)
@@ -134,6 +135,11 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
                                "t_s %s is off the uniform step of %s s", a, b);
         }
     *rate = 1 / step;
+    if (!isfinite(*rate) || step < DBL_MIN) { /* a denormal step: no rate, no frequencies */
+        imd_format_double(b, sizeof b, step);
+        return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[1],
+                           "t_s steps by %s s: too small a step for a rate", b);
+    }
     const char *meta = imd_in_meta(&t->in, "rate_hz");
     if (meta) {
         double r = strtod(meta, NULL);

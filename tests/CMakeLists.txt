@@ -1,7 +1,7 @@
 add_subdirectory(fuzz)
 
 # Unit tests: one program per lib module, known answers, tests/imd_test.h.
-foreach(t frames tape stream layout listing opt ini curve calib spectrum kin fit chain sim peaks flight hysteresis compare num)
+foreach(t frames tape stream layout listing opt ini curve calib spectrum kin fit chain sim peaks flight hysteresis compare num buf err flags fftspec)
   add_executable(test_${t} test_${t}.c)
   target_link_libraries(test_${t} PRIVATE imudrop)
   target_compile_definitions(test_${t} PRIVATE IMD_CALIB_DIR="${PROJECT_SOURCE_DIR}/calib"
@@ -237,7 +237,7 @@ imd_cli(ini_dir_synth 4 --one-line --stderr "synth: tests/data: cannot read synt
 imd_cli(ini_nul_model 3 --one-line --stderr-re "m\\.ini:[0-9]+: a NUL byte" -- sh -c "sed 's/^mass_kg = 100 /mass_kg = 1\\x0000 /' drops/models/baseline.ini > $IMD_WORK/m.ini && sim -q -m $IMD_WORK/m.ini")
 imd_cli(ini_dir_model 4 --one-line --stderr "sim: tests/data: cannot read model configuration: Is a directory" -- sim -q -m tests/data)
 imd_cli(ini_dir_ic 4 --one-line --stderr "sim: tests/data: cannot read initial conditions: Is a directory" -- sim -q -m drops/models/baseline.ini --ic tests/data)
-imd_cli(ini_endless_layout 3 --one-line --stderr "/dev/zero:1: a NUL byte" -- decode -l /dev/zero drops/demo/demo.lst)
+imd_cli(ini_endless_drop 3 --one-line --stderr "kin: /dev/zero:1: a NUL byte" -- kin --drop /dev/zero tests/golden/calib_demo.csv)
 
 # kin
 set(KIN_DEMO "decode -q drops/demo/demo.lst | calib -q")
@@ -439,6 +439,7 @@ imd_cli(sim_too_many_rows 2 --one-line --stderr "the options ask 0 s to 1e+06 s 
 imd_cli(sim_too_many_rows_set 2 --one-line --stderr "the options ask 0 s to 1e+06 s every 0.001 s: more than 10000000 rows" -- sim -q -m drops/models/baseline.ini --set run.end_s=1e6,run.step_s=0.001)
 imd_cli(sim_too_many_rows_file 3 --one-line --stderr "m.ini: [run] 0 s to 1e+06 s every 0.001 s is more than 10000000 rows" -- ${SIM} edit2 "s/^end_s = 40 /end_s = 1e6 /" "s/^step_s = 0.1 /step_s = 0.001 /" -q)
 imd_cli(sim_set_geometry 2 --one-line --stderr "option '--set lines.length_m=100': [lines] length_m is not the distance" -- sim -q -m drops/models/baseline.ini --set lines.length_m=100)
+imd_cli(sim_plot 0 --stdout-has "3 pictures, nothing run" -- ${SIM} plot)
 imd_cli(sim_help 0 --stdout-has "Usage: sim --model FILE [--ic FILE] [OPTION]..." -- sim --help)
 imd_cli(sim_man 0 --stdout-has ".SH EXIT STATUS" -- sim --man)
 # the four drops the seed simulated (Sec. 4.3): they fly to Table 4.1's instant, and their
@@ -545,3 +546,52 @@ foreach(tool IN LISTS IMD_TOOLS)
     imd_cli(full_${tool}_${flag} 4 --one-line --stderr "${tool}: (standard output): write failed" -- sh -c "${tool} --${flag} > /dev/full")
   endforeach()
 endforeach()
+
+# Hostile inputs (docs/quality.md, "Hostile inputs: memory, limits, ..."): each case failed on the code
+# before its fix.  Pipelines in tests/cli/hostile_checks.sh.
+set(HOSTILE sh tests/cli/hostile_checks.sh)
+imd_cli(hostile_long_history 0 --stdout-has re-runs -- ${HOSTILE} long_history)
+# the stream: endless, enormous and wide inputs
+imd_cli(hostile_stream_dev_zero 3 --one-line --stdin /dev/zero --stderr "(standard input):1: NUL byte: this is not a text stream" -- fftspec)
+imd_cli(hostile_stream_long_line 3 --one-line --stderr "(standard input):1: line longer than 4 MiB" -- ${HOSTILE} long_line)
+imd_cli(hostile_stream_wide 0 --stdout-has "f_Hz,A_c99999_m,B_c99999_m" -- ${HOSTILE} wide)
+# layouts that cannot be a recorder, listings beyond what one can be (docs/formats.md)
+set(LAYOUT_AS "sed 's/^ram = .*/ram = 0x0-0xFFFFFFFFFFFFFFFF/' tests/data/tiny-layout.ini > $IMD_WORK/l.ini")
+imd_cli(hostile_layout_wraps 3 --one-line --stderr "l.ini:3: memory.ram: '0x0-0xFFFFFFFFFFFFFFFF': a listing's addresses have at most 8 hex digits" -- sh -c "${LAYOUT_AS} && decode -l $IMD_WORK/l.ini tests/data/tiny.lst")
+imd_cli(hostile_layout_wraps_encode 3 --one-line --stderr "a listing's addresses have at most 8 hex digits" -- sh -c "${LAYOUT_AS} && encode -l $IMD_WORK/l.ini tests/golden/decode_tiny.csv")
+imd_cli(hostile_layout_4gib 3 --one-line --stderr "l.ini:3: memory.ram: '0x00000000-0xFFFFFFFF' spans more than 64 MiB" -- sh -c "sed 's/^ram = .*/ram = 0x00000000-0xFFFFFFFF/' tests/data/tiny-layout.ini > $IMD_WORK/l.ini && decode -l $IMD_WORK/l.ini tests/data/tiny.lst")
+imd_cli(hostile_layout_all_reserved 3 --one-line --stderr "l.ini: 0 data bytes outside the reserved regions hold no whole frame of 8 channels" -- sh -c "sed 's/^reserved =.*/reserved = 0x0010-0x003F/' tests/data/tiny-layout.ini > $IMD_WORK/l.ini && decode -l $IMD_WORK/l.ini tests/data/tiny.lst")
+imd_cli(hostile_decode_reserved_all 2 --one-line --stderr "option '--reserved': 3 data bytes outside the reserved regions hold no whole frame" -- decode ${TINY} --reserved 0x0010-0x003C tests/data/tiny.lst)
+imd_cli(hostile_decode_dumps 3 --one-line --stderr "(standard input):17: a dump more than 16" -- ${HOSTILE} dumps)
+imd_cli(hostile_decode_endless 3 --one-line --stderr "(standard input): more than 16842752 bytes: longer than 16 dumps of a 256-byte memory can be" -- sh -c "yes | decode ${TINYS}")
+imd_cli(hostile_decode_dev_zero 3 --one-line --stdin /dev/zero --stderr "more than 16842752 bytes" -- decode ${TINY})
+# fftspec: options and windows refused before or against the record, overflows, files it writes
+set(TONES tests/data/tones.csv)
+imd_cli(hostile_fftspec_long_names 0 --stdout-has "20 bias lines, history whole" -- ${HOSTILE} long_names)
+imd_cli(hostile_fftspec_bias_t0_past 2 --one-line --stderr "fftspec: option '--bias-t0': 100 s lies after the record's end (6.3 s)" -- fftspec -m filter --bias-add a_m=1 --bias-t0 100 ${TONES})
+imd_cli(hostile_fftspec_bias_reversed 2 --one-line --stderr "option '--bias-t1': 1 s lies before --bias-t0 (3 s)" -- fftspec -m filter --bias-add a_m=1 --bias-t0 3 --bias-t1 1 ${TONES})
+imd_cli(hostile_fftspec_t0_past 2 --one-line --stderr "option '--t0': 100 s lies after the record's end" -- fftspec --t0 100 ${TONES})
+imd_cli(hostile_fftspec_partition_step 2 --one-line --stderr "option '--partition': a step of 0.01 s is less than a sample" -- fftspec -m partitions --partition 3.2:0.01 ${TONES})
+imd_cli(hostile_fftspec_columns_empty 2 --one-line --stderr "option '--columns' names none" -- fftspec --columns= ${TONES})
+imd_cli(hostile_fftspec_columns_time 2 --one-line --stderr "option '--columns': 't_s' is the time, not a signal" -- fftspec -c t_s ${TONES})
+imd_cli(hostile_fftspec_columns_twice 2 --one-line --stderr "option '--columns': 'a_m' is named twice" -- fftspec -c a_m,a_m ${TONES})
+imd_cli(hostile_fftspec_lowpass_negative 2 --one-line --stderr "option '--lowpass': the cut-off of 'a_m' is -1 Hz: it must be above 0" -- fftspec -m filter --lowpass a_m=-1 ${TONES})
+imd_cli(hostile_fftspec_lowpass_time 2 --one-line --stderr "option '--lowpass': 't_s' is the time" -- fftspec -m filter --lowpass t_s=1 ${TONES})
+imd_cli(hostile_fftspec_bias_to_time 2 --one-line --stderr "option '--bias-to': 't_s' is the time" -- fftspec -m filter --bias-to t_s=0 ${TONES})
+foreach(mode spectrum peaks partitions)
+  imd_cli(hostile_fftspec_huge_${mode} 3 --one-line --stderr "column 'a_m': its Fourier coefficient A overflows a double (its samples reach 2.99e+307)" -- ${HOSTILE} huge ${mode})
+endforeach()
+imd_cli(hostile_fftspec_huge_filter 3 --one-line --stderr "column 'a_m': a filtered or corrected sample overflows a double" -- sh -c "awk -F, 'BEGIN { OFS = \",\" } /^[0-9]/ { $2 = $2 * 1e307 } { print }' ${TONES} | fftspec -m filter --lowpass a_m=1")
+imd_cli(hostile_fftspec_denormal 3 --one-line --stderr "t_s steps by 4.94065645841247e-324 s: too small a step for a rate" -- ${HOSTILE} denormal)
+imd_cli(hostile_fftspec_wisdom_dir 4 --one-line --stderr "fftspec: tests: FFTW wisdom cannot be written: it is a directory" -- fftspec --wisdom tests ${TONES})
+imd_cli(hostile_fftspec_wisdom_no_dir 4 --one-line --stderr "FFTW wisdom cannot be written: no directory tests/nonexistent" -- fftspec --wisdom tests/nonexistent/w ${TONES})
+imd_cli(hostile_fftspec_wisdom_dev_full 4 --one-line --stderr "fftspec: /dev/full: FFTW wisdom cannot be written: it is not a regular file" -- fftspec --wisdom /dev/full ${TONES})
+imd_cli(hostile_fftspec_not_wisdom 3 --stdout-has "my notes" --one-line --stderr "not FFTW wisdom: left as it is" -- ${HOSTILE} not_wisdom)
+imd_cli(hostile_fftspec_plot_missing_dir 4 --stdout-has "standard output: 0 bytes" --one-line --stderr "the picture cannot be written: no directory" -- ${HOSTILE} plot_missing_dir)
+# encode: a title that decodes as data, damage that matches no line
+imd_cli(hostile_encode_title_data 2 --one-line --stderr "encode: option '--title': '0010 00 00 00' reads as a data line" -- encode ${TINY} --title "0010 00 00 00" tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_title_prompt 2 --one-line --stderr "reads as the monitor's prompt" -- encode ${TINY} --title ">D 0010 003F" tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_damage_dump 2 --one-line --stderr "option '--damage': entry 1 (dump 3, 0x0010): the listing has 2 dumps" -- encode ${TINY} --damage 3:0x10:nonhex tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_damage_nowhere 2 --one-line --stderr "option '--damage': entry 2 (dump 1, 0x0011): no line starts there" -- encode ${TINY} --damage 1:0x10:cut,1:0x11:short tests/golden/decode_tiny.csv)
+imd_cli(hostile_encode_damage_twice 2 --one-line --stderr "entries 1 and 2 damage the same line" -- encode ${TINY} --damage 1:0x20:cut,1:0x20:long tests/golden/decode_tiny.csv)
+imd_cli(hostile_layout_dev_zero 3 --one-line --stderr "decode: /dev/zero: a device, not a layout file" -- decode -l /dev/zero tests/data/tiny.lst)

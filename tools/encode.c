@@ -76,9 +76,9 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
             imd_status s = imd_in_double(in, (size_t)col[c], &x, &missing, err);
             if (s)
                 return s;
-            if (missing || x != (int)x || x < 0 || x > 4095)
+            if (missing || x != (int)x || x < 0 || x > IMD_CODE_MAX)
                 return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                                   "column '%s': '%s' is not a code 0-4095", in->cols[col[c]],
+                                   "column '%s': '%s' is not a code 0-" IMD_CODE_MAX_TEXT, in->cols[col[c]],
                                    in->fields[col[c]]);
             (*codes)[*nframes * (uint64_t)L->nchannels + (uint64_t)c] = (int)x;
         }
@@ -131,7 +131,9 @@ int main(int argc, char **argv)
     style.lower = imd_arg_given(&doc, &args, "lower");
     style.damage = damage;
 
+    /* the title and the damage are checked against the layout before the stream is read */
     if (!layout_path || imd_layout_read(&layout, layout_path, &err) ||
+        imd_listing_style_check(&layout, &style, &err) ||
         imd_in_open(&in, args.noperands ? args.operand[0] : NULL, &err) ||
         read_codes(&in, &layout, &codes, &nframes, &err))
         goto fail;
@@ -141,7 +143,7 @@ int main(int argc, char **argv)
         goto fail;
     }
     if (imd_pack_frames(&layout, codes, nframes, ram, &err)) {
-        if (!err.file[0])
+        if (!err.file[0]) /* the frames are the input's */
             snprintf(err.file, sizeof err.file, "%s", in.name);
         goto fail;
     }
@@ -156,5 +158,6 @@ done:
     imd_in_close(&in);
     free(codes);
     free(ram);
+    imd_args_free(&args);
     return status;
 }

@@ -281,5 +281,6 @@ done:
     imd_out_free(&out);
     imd_kin_signals_free(&sig);
     imd_table_free(&table);
+    imd_args_free(&args);
     return status;
 }

@@ -179,5 +179,6 @@ done:
     free(ram);
     imd_synth_free(&truth);
     imd_calib_free(&set);
+    imd_args_free(&args);
     return status;
 }
