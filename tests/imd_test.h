@@ -57,13 +57,14 @@ static int imd_test_passed, imd_test_failed;
         }                                                                                      \
     } while (0)
 
-/* Write `text` to a file named `name` in $TMPDIR (or /tmp); returns its path,
- * valid until the next call. */
+/* Write `text` to a file named `name` in the test's working folder (CTest's:
+ * the build tree's tests/, so that two builds tested at once, the sanitizers'
+ * beside the plain one, never write the same file); returns its path, valid
+ * until the next call. */
 static inline const char *imd_test_file(const char *name, const char *text)
 {
     static char path[512];
-    const char *dir = getenv("TMPDIR");
-    snprintf(path, sizeof path, "%s/%s", dir ? dir : "/tmp", name);
+    snprintf(path, sizeof path, "./%s", name);
     FILE *fp = fopen(path, "wb");
     if (fp) {
         fputs(text, fp);

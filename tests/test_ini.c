@@ -24,9 +24,7 @@ static int handler(void *user, const char *section, const char *name, const char
 /* Parse `text` (size bytes: it may hold NULs); the status, *g and err filled. */
 static imd_status parse(const char *text, size_t size, got *g, imd_err *err)
 {
-    const char *dir = getenv("TMPDIR");
-    char path[512];
-    snprintf(path, sizeof path, "%s/imd_test_ini.ini", dir ? dir : "/tmp");
+    const char *path = "./imd_test_ini.ini"; /* the test's folder, as imd_test_file's */
     FILE *fp = fopen(path, "wb");
     if (fp) {
         fwrite(text, 1, size, fp);
