@@ -273,3 +273,16 @@ imd_status imd_ini_read(const char *path, const char *what, const imd_ini_key *k
     free(x.ini.given);
     return s;
 }
+
+char *imd_ini_beside(const char *config_path, const char *name)
+{
+    const char *slash = strrchr(config_path, '/');
+    size_t dir = name[0] == '/' || !slash ? 0 : (size_t)(slash - config_path + 1);
+    size_t n = strlen(name);
+    char *p = malloc(dir + n + 1);
+    if (p) {
+        memcpy(p, config_path, dir);
+        memcpy(p + dir, name, n + 1);
+    }
+    return p;
+}

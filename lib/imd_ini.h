@@ -80,4 +80,8 @@ imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char 
 /* Whether the file gave keys[key] (so far, during the reading). */
 int imd_ini_given(const imd_ini *ini, int key);
 
+/* A file a configuration names, relative to that configuration's folder
+ * unless absolute; malloc'd, NULL when out of memory. */
+char *imd_ini_beside(const char *config_path, const char *name);
+
 #endif

@@ -430,24 +430,10 @@ static imd_status check_geometry(const imd_model *m, imd_err *err)
     return IMD_OK;
 }
 
-/* A table named relatively lies beside the model file. */
-static char *beside(const char *model_path, const char *name)
-{
-    const char *slash = strrchr(model_path, '/');
-    size_t dir = name[0] == '/' || !slash ? 0 : (size_t)(slash - model_path + 1);
-    size_t n = strlen(name);
-    char *p = malloc(dir + n + 1);
-    if (p) {
-        memcpy(p, model_path, dir);
-        memcpy(p + dir, name, n + 1);
-    }
-    return p;
-}
-
 static imd_status load_table(imd_model *m, imd_err *err)
 {
     imd_canopy_free(&m->table);
-    char *table = beside(m->path, m->table_path);
+    char *table = imd_ini_beside(m->path, m->table_path); /* beside the model */
     imd_status s = table ? imd_canopy_read(&m->table, table, err)
                          : imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     free(table);

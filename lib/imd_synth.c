@@ -17,7 +17,8 @@ static const char *const short_name[IMD_KIN_NCH] = {"p", "q", "r", "ax", "ay", "
 /* synth's keys (docs/synth.md): the motion's numbers as they are stored (angles to rad), then
  * per kin channel a bias and a noise named after its column, and a noise at the converter
  * named after its layout channel (in mV, stored in V). */
-enum { Y_TITLE, Y_SEED, Y_FAULTS, Y_DP_ZERO, Y_MOTION, Y_NMOTION = 14, Y_BIAS = Y_MOTION + Y_NMOTION,
+enum { Y_TITLE, Y_SEED, Y_FAULTS, Y_DP_ZERO, Y_MODEL, Y_W0, Y_MOTION = Y_W0 + 3, Y_NMOTION = 14,
+       Y_BIAS = Y_MOTION + Y_NMOTION,
        Y_NOISE = Y_BIAS + IMD_KIN_NCH, Y_ADC = Y_NOISE + IMD_KIN_NCH,
        Y_N = Y_ADC + IMD_KIN_NCH };
 
@@ -27,6 +28,10 @@ static const imd_ini_key synth_keys[Y_BIAS] = {
     [Y_SEED] = {"synth", "seed", 0, 1, 0, 4294967295.0},
     [Y_FAULTS] = {"faults", "count", 0, 1, 0, 1e6},
     [Y_DP_ZERO] = {"sensors", "dp_zero_V", 0, ANY},
+    [Y_MODEL] = {"model", "file", 0, 0, 0, 0},
+    [Y_W0 + 0] = {"model", "p_rad_s", 0, 1, -10, 10},
+    [Y_W0 + 1] = {"model", "q_rad_s", 0, 1, -10, 10},
+    [Y_W0 + 2] = {"model", "r_rad_s", 0, 1, -10, 10},
     [Y_MOTION + 0] = {"motion", "phi_mean_deg", 0, ANY},
     [Y_MOTION + 1] = {"motion", "phi_amp_deg", 0, ANY},
     [Y_MOTION + 2] = {"motion", "phi_hz", 0, ANY},
@@ -44,10 +49,18 @@ static const imd_ini_key synth_keys[Y_BIAS] = {
 };
 #undef ANY
 
+typedef struct synth_reader {
+    imd_synth_config *c;
+    int motion_keys, rate_keys; /* how many [motion] and [model] rate keys were given */
+} synth_reader;
+
 static imd_status synth_value(imd_ini *ini, int key, const char *value, const double *v,
                               void *user)
 {
-    imd_synth_config *c = user;
+    synth_reader *r = user;
+    imd_synth_config *c = r->c;
+    r->motion_keys += key >= Y_MOTION && key < Y_BIAS;
+    r->rate_keys += key >= Y_W0 && key < Y_MOTION;
     imd_motion *m = &c->motion;
     const double deg = M_PI / 180;
     /* where each [motion] key goes, and its scale */
@@ -56,8 +69,18 @@ static imd_status synth_value(imd_ini *ini, int key, const char *value, const do
         {&m->theta_mean, deg}, {&m->theta_amp, deg}, {&m->theta_hz, 1}, {&m->theta_phase, deg},
         {&m->psi_rate, deg}, {&m->z0, 1}, {&m->drift_X, 1}, {&m->drift_Y, 1},
         {&m->descent, 1}, {&m->descent_tau, 1}};
-    if (key == Y_TITLE)
+    if (key == Y_TITLE && strlen(value) >= sizeof c->title)
+        return imd_ini_fail(ini, "[synth] title: longer than %zu characters", sizeof c->title - 1);
+    else if (key == Y_TITLE)
         snprintf(c->title, sizeof c->title, "%s", value);
+    else if (key == Y_MODEL && !value[0])
+        return imd_ini_bad(ini, "names no file");
+    else if (key == Y_MODEL && !(c->model_file = imd_ini_beside(ini->path, value)))
+        return imd_err_set(ini->err, IMD_ENOMEM, NULL, 0, "out of memory");
+    else if (key == Y_MODEL)
+        ;
+    else if (key >= Y_W0 && key < Y_MOTION)
+        c->w0[key - Y_W0] = v[0];
     else if ((key == Y_SEED || key == Y_FAULTS) && v[0] != floor(v[0]))
         return imd_ini_fail(ini, "[%s] %s: '%s' is not a whole number", ini->section, ini->name,
                             value);
@@ -94,24 +117,51 @@ imd_status imd_synth_config_read(imd_synth_config *c, const char *path, imd_err 
         keys[Y_NOISE + k] = (imd_ini_key){"sensors", names[1][k], 0, 1, 0, DBL_MAX};
         keys[Y_ADC + k] = (imd_ini_key){"sensors", names[2][k], 0, 1, 0, DBL_MAX};
     }
+    synth_reader r = {c, 0, 0};
     imd_status s =
-        imd_ini_read(path, "synthetic drop configuration", keys, Y_N, synth_value, c, err);
-    if (s)
+        imd_ini_read(path, "synthetic drop configuration", keys, Y_N, synth_value, &r, err);
+    if (!s && r.motion_keys && c->model_file)
+        s = imd_err_set(err, IMD_EINPUT, path, 0,
+                        "[motion] and [model] both given: the drop is flown by one of them");
+    if (!s && r.rate_keys && !c->model_file)
+        s = imd_err_set(err, IMD_EINPUT, path, 0, "[model] gives rates but no file");
+    if (s) {
+        imd_synth_config_free(c);
         return s;
+    }
     if (!(c->motion.descent_tau > 0))
         return imd_err_set(err, IMD_EINPUT, path, 0, "[motion] descent_tau_s must be positive");
     return IMD_OK;
 }
 
+void imd_synth_config_free(imd_synth_config *c)
+{
+    free(c->model_file);
+    c->model_file = NULL;
+}
+
 void imd_synth_free(imd_synth_truth *t)
 {
-    free(t->t);
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        free(t->input[k]);
+    imd_flight_free(&t->flight);
     free(t->codes);
     free(t->faulty);
     free(t->branch);
     memset(t, 0, sizeof *t);
+}
+
+/* The flight: the model's from release when the configuration names one,
+ * the prescribed motion's otherwise. */
+static imd_status fly(const imd_synth_config *c, const imd_kin_config *drop, double rate_hz,
+                      uint64_t n, imd_flight *f, imd_err *err)
+{
+    if (!c->model_file)
+        return imd_flight_prescribed(f, &c->motion, drop, rate_hz, n, err);
+    imd_model m;
+    imd_status s = imd_model_read(&m, c->model_file, err);
+    if (!s)
+        s = imd_flight_model(f, &m, c->w0, drop, rate_hz, n, err);
+    imd_model_free(&m);
+    return s;
 }
 
 imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
@@ -119,31 +169,22 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
                           imd_err *err)
 {
     memset(truth, 0, sizeof *truth);
-    double e0[3], d0[3];
-    imd_motion_euler(&c->motion, 0, e0, d0);
-    if (fabs(e0[0] - drop->phi0) > 1e-9 || fabs(e0[1] - drop->theta0) > 1e-9 ||
-        fabs(drop->psi0) > 1e-12 || fabs(c->motion.z0 - drop->z0) > 1e-12)
-        return imd_err_set(err, IMD_EINPUT, NULL, 0,
-                           "the drop configuration's initial state (phi %.6g, theta %.6g deg, "
-                           "z0 %.6g m) is not the motion's at t = 0 (%.6g, %.6g deg, %.6g m)",
-                           drop->phi0 * 180 / M_PI, drop->theta0 * 180 / M_PI, drop->z0,
-                           e0[0] * 180 / M_PI, e0[1] * 180 / M_PI, c->motion.z0);
-    int nch = L->nchannels;
     uint64_t n = imd_frame_geometry_of(L).frames;
+    imd_status s = fly(c, drop, L->rate_hz, n, &truth->flight, err);
+    if (s)
+        return s;
+    truth->t = truth->flight.t;
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        truth->input[k] = truth->flight.input[k];
+    int nch = L->nchannels;
     truth->frames = n;
-    truth->t = malloc(n * sizeof *truth->t);
     truth->codes = malloc(n * (uint64_t)nch * sizeof *truth->codes);
     truth->faulty = malloc(n * (uint64_t)nch * sizeof *truth->faulty);
     truth->branch = malloc(n * (uint64_t)nch * sizeof *truth->branch);
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        truth->input[k] = malloc(n * sizeof **truth->input);
     /* the noise at the converter's input has a generator of its own, so that
      * turning it on leaves the sensors' noise as it was */
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937), *adc_rng = gsl_rng_alloc(gsl_rng_mt19937);
-    int bad = !truth->t || !truth->codes || !truth->faulty || !truth->branch || !rng || !adc_rng;
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        bad |= !truth->input[k];
-    if (bad) {
+    if (!truth->codes || !truth->faulty || !truth->branch || !rng || !adc_rng) {
         if (rng)
             gsl_rng_free(rng);
         if (adc_rng)
@@ -167,21 +208,11 @@ imd_status imd_synth_make(const imd_synth_config *c, const imd_kin_config *drop,
         dir[ch] = -1;
         prev[ch] = 0;
     }
-    double F = drop->F1; /* F2 ramps: applied per sample below */
     for (uint64_t i = 0; i < n; i++) {
-        double t = (double)i / L->rate_hz, s[7], F2 = 1; /* F2's unity-ramp-constant gain */
-        if (t >= drop->F2_t1)
-            F2 = drop->F2;
-        else if (t > drop->F2_t0)
-            F2 = 1 + (drop->F2 - 1) * (t - drop->F2_t0) / (drop->F2_t1 - drop->F2_t0);
-        truth->t[i] = t;
-        imd_motion_sensors(&c->motion, t, drop->accel_pos, drop->g, F * F2, drop->rho, s);
-        for (int k = 0; k < IMD_KIN_NCH; k++)
-            truth->input[k][i] = s[k];
         for (int ch = 0; ch < nch; ch++) {
             int k = input_of[ch];
             const imd_sensor *sen = sensor[ch];
-            double value = k >= 0 ? s[k] + c->bias[k] + gsl_ran_gaussian(rng, c->noise[k]) : 0;
+            double value = k >= 0 ? truth->input[k][i] + c->bias[k] + gsl_ran_gaussian(rng, c->noise[k]) : 0;
             if (k == IMD_KIN_DP && value < 0)
                 value = 0;
             double volts = 0;

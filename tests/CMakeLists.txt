@@ -276,7 +276,7 @@ endfunction()
 kin_bad_config(F1_zero "s/^F1 = 1.11/F1 = 0/" "[pitot] F1: '0' is out of range (0, 10")
 kin_bad_config(F2_negative "s/^F2 = 1.022/F2 = -1/" "[pitot] F2: '-1' is out of range (0, 10")
 kin_bad_config(theta0_huge "s/^theta_deg = 0 /theta_deg = 1e308 /" "[initial] theta_deg: '1e308' is out of range [-89.5, 89.5]")
-kin_bad_config(cp_z_huge "s/^cp_z_m = -6.0/cp_z_m = 1e308/" "[points] cp_z_m: '1e308' is out of range [-1000, 1000]")
+kin_bad_config(cp_z_huge "s/^cp_z_m = -8.114/cp_z_m = 1e308/" "[points] cp_z_m: '1e308' is out of range [-1000, 1000]")
 kin_bad_config(pressure_huge "s/^pressure_hPa = 1013.25/pressure_hPa = 1e308/" "[pitot] pressure_hPa: '1e308' is out of range [100, 1100]")
 kin_bad_config(step_tiny "s/^step_s = 0.1 /step_s = 1e-300 /" "[output] step_s: '1e-300' is out of range [0.0001, 10000]")
 kin_bad_config(step_small "s/^step_s = 0.1 /step_s = 1e-6 /" "[output] step_s: '1e-6' is out of range [0.0001, 10000]")
@@ -302,11 +302,17 @@ set(E2E sh tests/cli/e2e_checks.sh)
 imd_cli(e2e_reproducible 0 --stdout-has same -- ${E2E} reproducible)
 imd_cli(e2e_faults_fixed 0 --stdout-has fixed -- ${E2E} faults_fixed)
 imd_cli(e2e_double_damage 0 --stdout-has "ok: 11 missing, none wrong" -- ${E2E} double_damage)
-# The demo drop's figures below are the seed's hysteresis rule's (E2E_CALIB): its shipped seed,
-# 2, is the seed's rule's best of eight; e2e_rules measures both rules on eight (docs/calib.md)
+# The prescribed motion that was the demo drop (tests/data/e2e/motion-synth.ini) with the seed's
+# hysteresis rule (E2E_CALIB): its seed, 2, is the seed's rule's best of eight; e2e_rules measures
+# both rules on eight (docs/calib.md)
 set(E2E_PREVIOUS env "E2E_CALIB=--direction previous" sh tests/cli/e2e_checks.sh)
-imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics)
-# calib's default (turns) against the seed's rule downstream: seeds 1-8 of the demo drop; measured
+set(MOTION tests/data/e2e/motion-synth.ini tests/data/e2e/motion-drop.ini)
+imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics ${MOTION})
+# the demo drop, flown by drop 2's model (drops/demo/synth.ini), reduced with calib's default:
+# measured 1.32 deg, 0.45 m/s, 7.9 m (the seed's rule: 4.9 deg, 4.4 m/s, 79 m on its swing of
+# 17 deg), asserted with half as much again
+imd_cli(e2e_model_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini calib/f8-layout.ini 2.0 0.7 12)
+# calib's default (turns) against the seed's rule downstream: seeds 1-8 of the motion; measured
 # mean errors 1.62 deg, 0.85 m/s, 13.3 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 3.79 deg
 imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's
@@ -315,21 +321,35 @@ imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
 # 1.08 m/s, 14.5 m, which the bounds were set from, with half as much again)
 imd_cli(e2e_spinning 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/spin-synth.ini tests/data/e2e/spin-drop.ini calib/f8-layout.ini 1.5 1.6 22)
 # accelerometers 0.3 m from O, on both sides (synth and kin): measured 1.33 deg, 0.22 m/s, 3.2 m
-imd_cli(e2e_lever_arms 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics drops/demo/synth.ini tests/data/e2e/arms-drop.ini)
+imd_cli(e2e_lever_arms 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics tests/data/e2e/motion-synth.ini tests/data/e2e/arms-drop.ini)
 # the 20 Hz program: 408 frames are 20.4 s
-imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics drops/demo/synth.ini drops/demo/demo.ini tests/data/e2e/f8-20hz.ini)
+imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics ${MOTION} tests/data/e2e/f8-20hz.ini)
 # a reserved housekeeping region inside the data: skipped when packing and decoding
-imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics tests/data/e2e/nofault-synth.ini drops/demo/demo.ini tests/data/e2e/f8-reserved.ini)
+imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics tests/data/e2e/nofault-synth.ini tests/data/e2e/motion-drop.ini tests/data/e2e/f8-reserved.ini)
 # drop 2's reduction configuration with the seed's corrections, on a synthetic drop whose sensors
 # carry the seed's biases, to drop 2's touchdown: measured 1.14 deg, 0.30 m/s, 4.4 m (with the
 # seed's hysteresis rule 0.78 deg, 0.96 m/s, 19.0 m; with --no-bias 183 deg, 158 m/s): asserted
 # with half as much again as the worse of the two
 imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.7 1.5 29)
+# The whole loop on the demo drop, which drop 2's model flew (tests/cli/loop_checks.sh,
+# docs/compare.md "The loop"): sim from the truth's state flies the truth again (measured
+# 3.9e-6 deg, 1.3e-6 m); kin's initial conditions through sim and compare agree with the
+# reduction within bounds derived from its errors; a model with K11 1.33 times fails them
+set(LOOP sh tests/cli/loop_checks.sh)
+imd_cli(loop_truth_start 0 --stdout-has "the model flies the truth again" -- ${LOOP} truth_start)
+imd_cli(loop_reduced 0 --stdout-has "the loop closes within the reduction's errors" -- ${LOOP} reduced)
+imd_cli(loop_wrong_model 0 --stdout-has "a model that did not fly the drop fails the loop" -- ${LOOP} wrong_model)
 imd_cli(synth_demo_listing 0 --stdout demo.lst -- sh -c "synth -c drops/demo/synth.ini -d drops/demo/demo.ini --damage 1:0x0300:nonhex,2:0x0A00:cut 2>/dev/null")
 imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE are required" -- synth)
 imd_cli(synth_no_operands 2 --one-line --stderr "no operands taken, 'out.lst' given" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini out.lst)
 imd_cli(synth_bad_config 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- synth -c tests/data/bad-layout.ini -d drops/demo/demo.ini)
-imd_cli(synth_inconsistent 3 --one-line --stderr "is not the motion's at t = 0" -- sh -c "sed 's/^phi_mean_deg = 0/phi_mean_deg = 3/' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
+imd_cli(synth_inconsistent 3 --one-line --stderr "is not the motion's at t = 0" -- sh -c "sed 's/^phi_mean_deg = 0/phi_mean_deg = 3/' tests/data/e2e/motion-synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d tests/data/e2e/motion-drop.ini")
+# a model that is not the drop configuration's (imd_flight_model), [motion] and [model] both, rates without a model
+imd_cli(synth_model_differs 3 --one-line --stderr "drops/demo/model.ini: g (m/s^2): the model has 9.8125, the drop configuration 9.81" -- sh -c "sed 's/^g_m_s2 = 9.8125/g_m_s2 = 9.81/' drops/demo/demo.ini > $IMD_WORK/d.ini && synth -c drops/demo/synth.ini -d $IMD_WORK/d.ini")
+imd_cli(synth_model_cp_differs 3 --one-line --stderr "the cp's z from the IMU's origin (m): the model has -8.114, the drop configuration -6" -- sh -c "sed 's/^cp_z_m = -8.114 /cp_z_m = -6 /' drops/demo/demo.ini > $IMD_WORK/d.ini && synth -c drops/demo/synth.ini -d $IMD_WORK/d.ini")
+imd_cli(synth_model_and_motion 3 --one-line --stderr "[motion] and [model] both given" -- sh -c "cp drops/demo/synth.ini $IMD_WORK/s.ini && printf '[motion]\\nphi_amp_deg = 3\\n' >> $IMD_WORK/s.ini && sed -i 's|^file = model.ini|file = ${PROJECT_SOURCE_DIR}/drops/demo/model.ini|' $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
+imd_cli(synth_rates_no_model 3 --one-line --stderr "[model] gives rates but no file" -- sh -c "grep -v '^file = ' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
+imd_cli(synth_model_missing 4 --one-line --stderr "cannot open model configuration" -- sh -c "sed 's|^file = model.ini|file = nonexistent.ini|' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
 imd_cli(synth_help 0 --stdout-has "Usage: synth --config FILE --drop FILE [OPTION]..." -- synth --help)
 foreach(d 02 10 25 29)
   # the demo's sensors have not the seed's biases: --no-bias (e2e_drop02_biases checks them)
@@ -367,14 +387,14 @@ endforeach()
 set(KINFIT_IN "decode -q drops/demo/demo.lst | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5")
 set(KINFIT_ALWAYS "sed 's/^substitute_until_s = 3 .*/substitute_until_s = always/' drops/demo/demo.ini > $IMD_WORK/always.ini")
 imd_cli(kinfit_demo 0 --stdout-has "#@ kinfit.ay_m_s2 value=" --stderr "kinfit: ax_m_s2" -- sh -c "${KINFIT_IN} | kinfit --drop drops/demo/demo.ini")
-imd_cli(kinfit_history 0 --stdout-has "# kinfit 0.1.0 | --quiet --mc=0 --drop=drops/demo/demo.ini | bias corrections of demo (synthetic, BB24-like): ax_m_s2 -0.042 +- 0.0088 ay_m_s2 -0.01879 +- 0.0079 (95 %)" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --drop drops/demo/demo.ini")
+imd_cli(kinfit_history 0 --stdout-has "# kinfit 0.1.0 | --quiet --mc=0 --drop=drops/demo/demo.ini | bias corrections of demo (synthetic, BB24-like): ax_m_s2 -0.004416 +- 0.0081 ay_m_s2 -0.01108 +- 0.006 (95 %)" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --drop drops/demo/demo.ini")
 imd_cli(kinfit_consistent 0 --stdout-has "same: 406 rows" -- sh tests/cli/kinfit_checks.sh consistent)
-imd_cli(kinfit_flagged 1 --stdout-has "#@ kinfit.flag the distance fallen, 252.6 m, exceeds the release altitude, 152.4 m" --stderr "kinfit: flagged:" -- sh -c "${KINFIT_IN} | kinfit --mc 0 --release-altitude-ft 500 --drop drops/demo/demo.ini")
+imd_cli(kinfit_flagged 1 --stdout-has "#@ kinfit.flag the distance fallen, 172.4 m, exceeds the release altitude, 152.4 m" --stderr "kinfit: flagged:" -- sh -c "${KINFIT_IN} | kinfit --mc 0 --release-altitude-ft 500 --drop drops/demo/demo.ini")
 imd_cli(kinfit_plot 0 --stdout-has "<svg" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --plot $IMD_WORK/p --drop drops/demo/demo.ini > /dev/null && head -c 300 $IMD_WORK/p.fit.svg")
 imd_cli(kinfit_no_pitot 3 --one-line --stderr "kinfit: too few valid Pitot samples: 0 rows with dp > 0 after the substitution window, 20 needed (no fit)" -- sh -c "${KINFIT_ALWAYS} && ${KINFIT_IN} | kinfit --drop $IMD_WORK/always.ini")
 imd_cli(kinfit_no_dp 3 --one-line --stderr "kinfit: too few valid Pitot samples: the stream has no dp_mmH2O (no fit)" -- sh -c "${KINFIT_IN} | cut -d, -f1-7 | kinfit --drop drops/demo/demo.ini")
 imd_cli(kinfit_unseen 3 --one-line --stderr "kinfit: the residuals do not see the correction of az_m_s2" -- sh -c "${KINFIT_ALWAYS} && ${KINFIT_IN} | kinfit --free ax,ay,az --weight pitot=0 --drop $IMD_WORK/always.ini")
-imd_cli(kinfit_alike 3 --one-line --stderr "kinfit: the residuals cannot tell the correction of ax_m_s2 from the others' (standard error 1.48" -- sh -c "${KINFIT_IN} | kinfit --t1 10.5 --free ax,ay,p,q --weight pitot=0,vcp=0 --drop drops/demo/demo.ini")
+imd_cli(kinfit_alike 3 --one-line --stderr "kinfit: the residuals cannot tell the correction of ax_m_s2 from the others' (standard error 1.13" -- sh -c "${KINFIT_IN} | kinfit --t1 10.5 --free ax,ay,p,q --weight pitot=0,vcp=0 --drop drops/demo/demo.ini")
 imd_cli(kinfit_not_converged 3 --one-line --stderr "kinfit: the fit did not converge in 1 iteration (7 runs of the kinematics): no result" -- sh -c "${KINFIT_IN} | kinfit --max-iter 1 --start ax=3 --drop drops/demo/demo.ini")
 imd_cli(kinfit_short_window 3 --one-line --stderr "kinfit: the rigid-body window 39-40.5 s holds 16 rows, 20 needed (no fit)" -- sh -c "${KINFIT_IN} | kinfit --t0 39 --drop drops/demo/demo.ini")
 imd_cli(kinfit_no_drop 2 --one-line --stderr "kinfit: --drop FILE is required" -- kinfit tests/golden/calib_demo.csv)
@@ -519,6 +539,8 @@ imd_cli(compare_window 2 --one-line --stderr "--t1 must lie after --t0" -- compa
 imd_cli(compare_not_ours 3 --one-line --stderr "tones.csv: not a stream of kin's or sim's" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && compare $IMD_WORK/a tests/data/tones.csv")
 imd_cli(compare_no_column 3 --one-line --stderr "no column 'u_P_m_s': not a stream of kin's or sim's" -- sh -c "${SIMB} --until 2 | sed 's/,u_P_m_s,/,uu_P_m_s,/' > $IMD_WORK/a && compare $IMD_WORK/a $IMD_WORK/a")
 imd_cli(compare_no_common 3 --one-line --stderr "no common time of two samples with" -- sh -c "${SIMB} --until 5 > $IMD_WORK/a && ${SIMB} --set initial_conditions.t_s=10 --until 15 > $IMD_WORK/b && compare $IMD_WORK/a $IMD_WORK/b")
+# kin writes its P (#@ kin.point_z_m): kin's rows of another point than sim's are refused
+imd_cli(compare_other_point 3 --one-line --stderr "its P lies -8.114 m from the IMU's origin" -- sh -c "sed 's/^reference_z_m = -8.114 /reference_z_m = 0 /' drops/demo/demo.ini > $IMD_WORK/d.ini && kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic tests/golden/calib_demo.csv > /dev/null && kin -q --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv > $IMD_WORK/k && sim -q -m drops/demo/model.ini --ic $IMD_WORK/ic > $IMD_WORK/s && compare -q $IMD_WORK/k $IMD_WORK/s")
 imd_cli(compare_missing_file 4 --one-line --stderr "cannot open" -- compare tests/data/nonexistent.csv tests/data/nonexistent.csv)
 imd_cli(compare_help 0 --stdout-has "Usage: compare [OPTION]... MEASURED SIMULATED" -- compare --help)
 # Exit status 4: a write that fails (standard output on /dev/full) names what failed, for every

@@ -53,10 +53,13 @@ for f in demo.rates.svg demo.angles.svg demo.speeds.svg demo.trajectory.svg demo
 done
 grep -q '^t_s = 8$' demo.ic.ini || fail "demo.ic.ini holds no state at 8 s"
 # the simulator from kin's initial conditions, its model's canopy table found in the data folder
-run 0 demo.sim.csv - sim -m "$data/drops/models/baseline.ini" --ic demo.ic.ini
-[ "$(rows demo.sim.csv)" -gt 0 ] || fail "sim wrote no rows"
+run 0 demo.sim.csv 326 sim -m "$data/drops/demo/model.ini" --ic demo.ic.ini
+run 0 demo.compare.csv 326 compare --plot demo.compare demo.kinematics.csv demo.sim.csv
+for f in demo.compare.angles.svg demo.compare.speeds.svg demo.compare.trajectory.svg; do
+  [ -s "$f" ] || fail "no $f"
+done
 run 0 demo.version - decode --version
 grep -q "^decode (imudrop) " demo.version || fail "decode --version: $(cat demo.version)"
 echo "install_check: installed into a temporary prefix, the source and build trees deleted;" \
   "the demo drop reduced: 408 frames, 406 kinematics rows, 4 pictures, the initial conditions;" \
-  "sim flown from them: $(rows demo.sim.csv) rows"
+  "sim flown from them with the demo's model: $(rows demo.sim.csv) rows, compared with 3 pictures"

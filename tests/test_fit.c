@@ -20,7 +20,7 @@ static imd_kin_config demo_config(void)
 {
     imd_kin_config c;
     imd_err err = {0};
-    CHECK_INT(imd_kin_config_read(&c, IMD_SOURCE_DIR "/drops/demo/demo.ini", &err), IMD_OK);
+    CHECK_INT(imd_kin_config_read(&c, IMD_SOURCE_DIR "/tests/data/e2e/motion-drop.ini", &err), IMD_OK);
     CHECK_NEAR(c.release_altitude, 304.8, 1e-9); /* 1000 ft */
     c.F2 = 1;
     memset(c.bias, 0, sizeof c.bias);

@@ -323,7 +323,7 @@ int main(void)
     imd_kin_config drop;
     if (imd_calib_read(&set, IMD_CALIB_DIR "/accel-pre-gyro-post.ini", &err) ||
         imd_layout_read(&layout, IMD_CALIB_DIR "/f8-layout.ini", &err) ||
-        imd_kin_config_read(&drop, IMD_SOURCE_DIR "/drops/demo/demo.ini", &err)) {
+        imd_kin_config_read(&drop, IMD_SOURCE_DIR "/tests/data/e2e/motion-drop.ini", &err)) {
         fprintf(stderr, "%s:%ld: %s\n", err.file, err.line, err.msg);
         return 1;
     }

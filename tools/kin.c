@@ -191,6 +191,9 @@ int main(int argc, char **argv)
     imd_format_double(rho, sizeof rho, cfg.rho);
     imd_out_meta(&out, "kin.drop", "%s", cfg.name[0] ? cfg.name : "-");
     imd_out_meta(&out, "kin.rho_kg_m3", "%s", rho);
+    char point[32]; /* P, the reference point, from the IMU's virtual origin: compare checks it */
+    imd_format_double(point, sizeof point, cfg.z_ref);
+    imd_out_meta(&out, "kin.point_z_m", "%s", point);
     if (cfg.t_touchdown > 0) {
         char td[32];
         imd_format_double(td, sizeof td, cfg.t_touchdown);

@@ -10,7 +10,7 @@
 #include "imd_tool.h"
 
 static const imd_opt options[] = {
-    {"config", 'c', "FILE", NULL, "the synthetic drop: motion, biases, noise, seed, faults (required)"},
+    {"config", 'c', "FILE", NULL, "the synthetic drop: motion or model, biases, noise, seed, faults (required)"},
     {"drop", 'd', "FILE", NULL, "the drop's reduction configuration, as kin reads it (required)"},
     {"truth", 't', "FILE", NULL, "write the truth: kinematics, sensor inputs, codes before and after the fault"},
     {"layout", 'l', "FILE", IMD_DATADIR "calib/f8-layout.ini", "recorder layout"},
@@ -28,9 +28,11 @@ static const imd_tool_doc doc = {
     .purpose = "synth - make a synthetic drop with known truth: a tape listing and its truth",
     .synopsis = "--config FILE --drop FILE [OPTION]...",
     .description =
-        "From a prescribed motion of the store (swinging, spinning, descending: analytic Euler "
-        "angles and inertial velocity, consistent with the pendulum initial condition that kin "
-        "assumes), computes each sensor's true input: the body rates, the specific force at "
+        "Flies the drop: the seed's parachute model from release (the configuration's [model]: "
+        "a sim model file and the body rates at release, the drop configuration's initial angles "
+        "and pendulum state), or a prescribed motion of the store ([motion]: swinging, spinning, "
+        "descending: analytic Euler angles and inertial velocity, consistent with the pendulum "
+        "initial condition that kin assumes). Computes each sensor's true input: the body rates, the specific force at "
         "each accelerometer's position with its lever arm and gravity, the Pitot pressure from "
         "the axial airspeed with F1, F2 and the air density. Adds biases and seeded Gaussian "
         "noise, goes backwards through the calibration curves with hysteresis and through the "
@@ -47,8 +49,7 @@ static const imd_tool_doc doc = {
     .nopts = sizeof options / sizeof options[0],
 };
 
-static imd_status write_truth(const char *path, const imd_synth_config *c,
-                              const imd_kin_config *drop, const imd_layout *L,
+static imd_status write_truth(const char *path, const imd_synth_config *c, const imd_layout *L,
                               const imd_synth_truth *tr, const char *history, imd_err *err)
 {
     FILE *fp = fopen(path, "w");
@@ -67,6 +68,8 @@ static imd_status write_truth(const char *path, const imd_synth_config *c,
     imd_out_meta(&out, "title", "%s", c->title[0] ? c->title : "SYNTHETIC");
     imd_out_meta(&out, "rate_hz", "%.17g", L->rate_hz);
     imd_out_meta(&out, "synth.seed", "%lu", c->seed);
+    if (c->model_file)
+        imd_out_meta(&out, "synth.model", "%s", c->model_file);
     static const char *const fixed[] = {"t_s", "phi_deg", "theta_deg", "psi_deg", "p_rad_s",
                                         "q_rad_s", "r_rad_s", "u_O_m_s", "v_O_m_s", "w_O_m_s",
                                         "X_P_m", "Y_P_m", "Z_P_m", "ax_m_s2", "ay_m_s2",
@@ -84,20 +87,13 @@ static imd_status write_truth(const char *path, const imd_synth_config *c,
         names[nn++] = buf[nb++];
     }
     imd_out_header(&out, names, (size_t)nn);
-    double XO[3] = {0, 0, 0};
+    const imd_flight *f = &tr->flight;
     const double d = 180 / M_PI;
     for (uint64_t i = 0; i < tr->frames; i++) {
-        double t = tr->t[i], e[3], ed[3], w[3], v[3], L3[3][3];
-        if (i) /* O's trajectory over the sample step, 10 Simpson panels */
-            imd_motion_advance(&c->motion, tr->t[i - 1], t, 10, XO);
-        imd_motion_euler(&c->motion, t, e, ed);
-        imd_motion_rates(&c->motion, t, w);
-        imd_motion_velocity_body(&c->motion, t, v);
-        imd_kin_lio(e[0], e[1], e[2], L3);
-        double row[] = {t, e[0] * d, e[1] * d, e[2] * d, w[0], w[1], w[2], v[0], v[1], v[2],
-                        XO[0] + L3[0][2] * drop->z_ref, XO[1] + L3[1][2] * drop->z_ref,
-                        XO[2] + L3[2][2] * drop->z_ref, tr->input[3][i], tr->input[4][i],
-                        tr->input[5][i], tr->input[6][i]};
+        double row[] = {f->t[i], f->euler[0][i] * d, f->euler[1][i] * d, f->euler[2][i] * d,
+                        f->rate[0][i], f->rate[1][i], f->rate[2][i], f->vel[0][i],
+                        f->vel[1][i], f->vel[2][i], f->pos[0][i], f->pos[1][i], f->pos[2][i],
+                        f->input[3][i], f->input[4][i], f->input[5][i], f->input[6][i]};
         for (size_t k = 0; k < sizeof row / sizeof row[0]; k++)
             imd_out_double(&out, row[k]);
         for (int ch = 0; ch < L->nchannels; ch++) {
@@ -121,7 +117,7 @@ int main(int argc, char **argv)
         return status;
 
     imd_err err = {0};
-    imd_synth_config cfg;
+    imd_synth_config cfg = {0};
     imd_kin_config drop;
     imd_layout layout;
     imd_calib_set set = {0};
@@ -164,7 +160,7 @@ int main(int argc, char **argv)
         imd_tool_write_listing(&layout, ram, &style, &err))
         goto fail;
     if (imd_arg_given(&doc, &args, "truth") &&
-        write_truth(imd_arg_str(&doc, &args, "truth"), &cfg, &drop, &layout, &truth, args.history,
+        write_truth(imd_arg_str(&doc, &args, "truth"), &cfg, &layout, &truth, args.history,
                     &err))
         goto fail;
     fprintf(stderr, "synth: %llu frames, %d faults injected, %ld saturated readings\n",
@@ -178,6 +174,7 @@ done:
     free(set_path);
     free(ram);
     imd_synth_free(&truth);
+    imd_synth_config_free(&cfg);
     imd_calib_free(&set);
     imd_args_free(&args);
     return status;

@@ -90,15 +90,17 @@ kinematics) # the whole reduction against the truth (calib's options in E2E_CALI
     END { printf "angles %.3f deg, u v %.3f m/s, position %.3f m (%d rows)\n", ea, ev, ex, NR
           if (bad) print bad " rows paired with the truth at another time"
           else if (ea < ba && ev < bv && ex < bx) print "within bounds" }' ;;
-rules) # calib's two hysteresis rules downstream: the demo drop with seeds 1 to 8, kin's worst
+rules) # calib's two hysteresis rules downstream: the prescribed motion that was the demo drop
+  # (tests/data/e2e/motion-synth.ini) with seeds 1 to 8, kin's worst
   # errors with each; the default (turns) must do better than the seed's rule on the mean
   # velocity and position errors, and keep every angle error within MAX_ANGLE_DEG
   # [MAX_ANGLE_DEG]
   ba=${2:-5}
   for rule in previous turns; do
     for seed in 1 2 3 4 5 6 7 8; do
-      sed "s/^seed = .*/seed = $seed/" drops/demo/synth.ini > "$w/s.ini"
-      got=$(E2E_CALIB="--direction $rule" sh tests/cli/e2e_checks.sh kinematics "$w/s.ini" | head -n 1)
+      sed "s/^seed = .*/seed = $seed/" tests/data/e2e/motion-synth.ini > "$w/s.ini"
+      got=$(E2E_CALIB="--direction $rule" sh tests/cli/e2e_checks.sh kinematics "$w/s.ini" \
+            tests/data/e2e/motion-drop.ini | head -n 1)
       case $got in angles*) ;; *) echo "seed $seed, $rule: $got"; exit 1 ;; esac
       echo "$rule $seed $got"
     done

@@ -36,13 +36,13 @@ coverage) # synthetic drops with known a_x, a_y biases, noise and hysteresis
         -e "s/^bias_ay_m_s2 = .*/bias_ay_m_s2 = $by/" -e "s/^phi_amp_deg = .*/phi_amp_deg = $pa/" \
         -e "s/^theta_amp_deg = .*/theta_amp_deg = $ta/" tests/data/kinfit/still-synth.ini > "$w/s.ini"
     [ "$noise" = 0 ] && sed -i -e 's/^noise_\(.*\) = .*/noise_\1 = 0/' "$w/s.ini"
-    synth -c "$w/s.ini" -d drops/demo/demo.ini > "$w/lst" 2>/dev/null || { echo "seed $s: synth failed"; exit 1; }
+    synth -c "$w/s.ini" -d tests/data/e2e/motion-drop.ini > "$w/lst" 2>/dev/null || { echo "seed $s: synth failed"; exit 1; }
     decode -q "$w/lst" > "$w/codes"; st=$?
     [ $st = 0 ] || { echo "seed $s: decode status $st"; exit 1; }
     calib -q "$w/codes" > "$w/cal" || { echo "seed $s: calib failed"; exit 1; }
     filtered < "$w/cal" > "$w/f.csv" || { echo "seed $s: fftspec failed"; exit 1; }
     [ "$(rows < "$w/f.csv" | wc -l)" = 408 ] || { echo "seed $s: not 408 rows"; exit 1; }
-    kinfit -q ${KINFIT_OPTS:-} --drop drops/demo/demo.ini "$w/f.csv" > "$w/fit.csv"; st=$?
+    kinfit -q ${KINFIT_OPTS:-} --drop tests/data/e2e/motion-drop.ini "$w/f.csv" > "$w/fit.csv"; st=$?
     [ $st = 0 ] || { echo "seed $s: kinfit status $st"; exit 1; }
     # the true correction undoes the bias
     grep '^#@ kinfit.a[xy]_m_s2 ' "$w/fit.csv" | awk -v s="$s" -v bx="$bx" -v by="$by" '
