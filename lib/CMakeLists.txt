@@ -18,6 +18,7 @@ add_library(imudrop STATIC
   imd_frames.c
   imd_decode.c
   imd_listing.c
+  imd_steffen.c
   imd_curve.c
   imd_flags.c
   imd_ini.c

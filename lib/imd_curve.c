@@ -6,6 +6,7 @@
 
 #include <gsl/gsl_errno.h>
 
+#include "imd_steffen.h"
 #include "imd_stream.h"
 
 typedef struct point {
@@ -32,41 +33,18 @@ static void branch_free(imd_branch *b)
     memset(b, 0, sizeof *b);
 }
 
-/* Steffen's monotone cubic (A&A 239, 443, 1990): the slope at each inner
- * node is eq. 11's, (sign s[i-1] + sign s[i]) min(|s[i-1]|, |s[i]|, |p[i]|/2)
- * with p[i] eq. 8's; at the two ends the secant's ("the simplest
- * possibility", Sec. 2.2); then eqs 2-5 give each interval's cubic.  The
- * arithmetic is GSL's gsl_interp_steffen's, step for step, so that the values
- * are the same to the bit (test_curve checks every converter code against
- * GSL): calib's inversion stays what it was, only faster.  Two nodes: GSL's
- * straight line. */
+/* Steffen's monotone cubic (imd_steffen: GSL's gsl_interp_steffen, step for
+ * step, so that the values are the same to the bit; test_curve checks every
+ * converter code against GSL): calib's inversion stays what it was, only
+ * faster.  Two nodes: GSL's straight line. */
 static void steffen_coefficients(imd_branch *b)
 {
-    const double *x = b->out_sorted, *y = b->in_by_out;
-    size_t n = b->n;
-    double *c = b->coef;
-    if (n < 3) {
-        c[0] = 0, c[1] = 0, c[2] = 0, c[3] = y[0]; /* (linear: see branch_eval) */
+    if (b->n < 3) {
+        double *c = b->coef;
+        c[0] = 0, c[1] = 0, c[2] = 0, c[3] = b->in_by_out[0]; /* (linear: see branch_eval) */
         return;
     }
-    /* the slopes go in c[4 i + 2] */
-    c[2] = (y[1] - y[0]) / (x[1] - x[0]);
-    for (size_t i = 1; i + 1 < n; i++) {
-        double h = x[i + 1] - x[i], h0 = x[i] - x[i - 1];
-        double si = (y[i + 1] - y[i]) / h, s0 = (y[i] - y[i - 1]) / h0;
-        double pi = (s0 * h + si * h0) / (h0 + h);
-        double least = fabs(si) < 0.5 * fabs(pi) ? fabs(si) : 0.5 * fabs(pi);
-        least = fabs(s0) < least ? fabs(s0) : least;
-        c[4 * i + 2] = ((s0 < 0 ? -1.0 : 1.0) + (si < 0 ? -1.0 : 1.0)) * least;
-    }
-    double last = (y[n - 1] - y[n - 2]) / (x[n - 1] - x[n - 2]);
-    for (size_t i = 0; i + 1 < n; i++) {
-        double h = x[i + 1] - x[i], si = (y[i + 1] - y[i]) / h;
-        double y0 = c[4 * i + 2], y1 = i + 2 < n ? c[4 * (i + 1) + 2] : last;
-        c[4 * i + 0] = (y0 + y1 - 2 * si) / h / h;
-        c[4 * i + 1] = (3 * si - 2 * y0 - y1) / h;
-        c[4 * i + 3] = y[i];
-    }
+    imd_steffen_coef(b->out_sorted, b->in_by_out, b->n, b->coef);
 }
 
 /* The interval of `out`: the last node not above it (the one GSL's bisection
@@ -96,9 +74,7 @@ static inline double branch_eval(const imd_branch *b, double out)
     const double *x = b->out_sorted, *y = b->in_by_out;
     if (b->n < 3) /* GSL's linear interpolation */
         return y[i] + (out - x[i]) / (x[i + 1] - x[i]) * (y[i + 1] - y[i]);
-    const double *c = b->coef + 4 * i;
-    double d = out - x[i];
-    return c[3] + d * (c[2] + d * (c[1] + d * c[0]));
+    return imd_steffen_eval(b->coef + 4 * i, out - x[i]);
 }
 
 void imd_curve_free(imd_curve *c)

@@ -11,6 +11,7 @@
 #include <gsl/gsl_odeiv2.h>
 
 #include "imd_ini.h"
+#include "imd_steffen.h"
 
 const char *const imd_kin_channel[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
                                                    "ay_m_s2", "az_m_s2", "dp_mmH2O"};
@@ -174,12 +175,8 @@ void imd_trpls(const double *t, const double *x, size_t n, double *dx)
 
 void imd_kin_signals_free(imd_kin_signals *s)
 {
-    for (int k = 0; k < IMD_KIN_NCH + 3; k++) {
-        if (s->interp[k])
-            gsl_interp_free(s->interp[k]);
-        if (s->accel[k])
-            gsl_interp_accel_free(s->accel[k]);
-    }
+    for (int k = 0; k < IMD_KIN_NCH + 3; k++)
+        free(s->coef[k]);
     for (int k = 0; k < IMD_KIN_NCH; k++)
         free(s->x[k]);
     for (int k = 0; k < 3; k++)
@@ -194,12 +191,16 @@ imd_status imd_kin_signals_init(imd_kin_signals *s, size_t n, const double *t,
     memset(s, 0, sizeof *s);
     if (n < 3)
         return imd_err_set(err, IMD_EINPUT, NULL, 0, "%zu samples: kin needs 3 or more", n);
+    for (size_t i = 1; i < n; i++)
+        if (!(t[i] > t[i - 1]))
+            return imd_err_set(err, IMD_EINPUT, NULL, 0, "times must increase strictly");
     s->n = n;
     s->have_dp = x[IMD_KIN_DP] != NULL;
     s->t = malloc(n * sizeof *s->t);
     if (!s->t)
         goto oom;
     memcpy(s->t, t, n * sizeof *t);
+    s->per_dt = (double)(n - 1) / (t[n - 1] - t[0]);
     for (int k = 0; k < IMD_KIN_NCH + 3; k++) {
         double *y;
         if (k < IMD_KIN_NCH) {
@@ -218,14 +219,10 @@ imd_status imd_kin_signals_init(imd_kin_signals *s, size_t n, const double *t,
             y = s->rate_dot[k - IMD_KIN_NCH];
             imd_trpls(t, s->x[k - IMD_KIN_NCH], n, y);
         }
-        s->interp[k] = gsl_interp_alloc(gsl_interp_steffen, n);
-        s->accel[k] = gsl_interp_accel_alloc();
-        if (!s->interp[k] || !s->accel[k])
+        s->coef[k] = malloc(4 * (n - 1) * sizeof **s->coef);
+        if (!s->coef[k])
             goto oom;
-        if (gsl_interp_init(s->interp[k], s->t, y, n) != GSL_SUCCESS) {
-            imd_kin_signals_free(s);
-            return imd_err_set(err, IMD_EINPUT, NULL, 0, "times must increase strictly");
-        }
+        imd_steffen_coef(s->t, y, n, s->coef[k]);
     }
     return IMD_OK;
 oom:
@@ -273,21 +270,70 @@ imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_
     return st;
 }
 
-static double sample(imd_kin_signals *s, int k, double t)
+/* Where t lies among the samples: in interval i, d after its start; or at or
+ * beyond an end (`end`: i is that sample), where the series hold their end
+ * values.  One search serves every series at t: they share the times. */
+typedef struct spot {
+    size_t i;
+    double d;
+    int end;
+} spot;
+
+static spot spot_of(const imd_kin_signals *s, double t)
 {
-    const double *y = k < IMD_KIN_NCH ? s->x[k] : s->rate_dot[k - IMD_KIN_NCH];
-    if (t <= s->t[0])
-        return y[0];
-    if (t >= s->t[s->n - 1])
-        return y[s->n - 1];
-    return gsl_interp_eval(s->interp[k], s->t, y, t, s->accel[k]);
+    const double *x = s->t;
+    size_t n = s->n;
+    if (t <= x[0])
+        return (spot){0, 0, 1};
+    if (t >= x[n - 1])
+        return (spot){n - 1, 0, 1};
+    /* the last sample not after t, the one GSL's search finds: the record's
+     * times are uniform, so the guess from the mean step is right or one off;
+     * a bisection settles any other case (and a NaN t: interval 0, a NaN value) */
+    double u = (t - x[0]) * s->per_dt;
+    size_t i = u > 0 ? (size_t)u : 0;
+    i = i < n - 2 ? i : n - 2;
+    if (t < x[i] || t >= x[i + 1]) {
+        if (i > 0 && t < x[i] && t >= x[i - 1])
+            i--;
+        else if (i + 2 < n && t >= x[i + 1] && t < x[i + 2])
+            i++;
+        else {
+            size_t lo = 0, hi = n - 1;
+            while (hi - lo > 1) {
+                size_t mid = (lo + hi) / 2;
+                if (x[mid] > t)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            i = lo;
+        }
+    }
+    return (spot){i, t - x[i], 0};
 }
 
-static double sample_deriv(imd_kin_signals *s, int k, double t)
+static const double *series(const imd_kin_signals *s, int k)
 {
-    if (t <= s->t[0] || t >= s->t[s->n - 1])
-        return 0;
-    return gsl_interp_eval_deriv(s->interp[k], s->t, s->x[k], t, s->accel[k]);
+    return k < IMD_KIN_NCH ? s->x[k] : s->rate_dot[k - IMD_KIN_NCH];
+}
+
+static inline double value_at(const imd_kin_signals *s, int k, const spot *w)
+{
+    return w->end ? series(s, k)[w->i] : imd_steffen_eval(s->coef[k] + 4 * w->i, w->d);
+}
+
+static inline double slope_at(const imd_kin_signals *s, int k, const spot *w)
+{
+    return w->end ? 0 : imd_steffen_slope(s->coef[k] + 4 * w->i, w->d);
+}
+
+double imd_kin_signal_at(const imd_kin_signals *s, int k, double t, double *slope)
+{
+    spot w = spot_of(s, t);
+    if (slope)
+        *slope = slope_at(s, k, &w);
+    return value_at(s, k, &w);
 }
 
 /* ---- the equations ---------------------------------------------------------------------- */
@@ -326,27 +372,28 @@ static double F2_at(const imd_kin_config *c, double t, double *dF2)
 static void read_inputs(const run_ctx *x, double t, inputs *in)
 {
     const imd_kin_config *c = x->c;
-    imd_kin_signals *s = x->s;
-    in->p = sample(s, IMD_KIN_P, t) + c->bias[IMD_KIN_P];
-    in->q = sample(s, IMD_KIN_Q, t) + c->bias[IMD_KIN_Q];
-    in->r = sample(s, IMD_KIN_R, t) + c->bias[IMD_KIN_R];
+    const imd_kin_signals *s = x->s;
+    spot w = spot_of(s, t); /* (the interpolation was a quarter of the run, through GSL) */
+    in->p = value_at(s, IMD_KIN_P, &w) + c->bias[IMD_KIN_P];
+    in->q = value_at(s, IMD_KIN_Q, &w) + c->bias[IMD_KIN_Q];
+    in->r = value_at(s, IMD_KIN_R, &w) + c->bias[IMD_KIN_R];
     if (c->spline_derivative) { /* the slope of the same monotone cubic */
-        in->pd = sample_deriv(s, IMD_KIN_P, t);
-        in->qd = sample_deriv(s, IMD_KIN_Q, t);
-        in->rd = sample_deriv(s, IMD_KIN_R, t);
+        in->pd = slope_at(s, IMD_KIN_P, &w);
+        in->qd = slope_at(s, IMD_KIN_Q, &w);
+        in->rd = slope_at(s, IMD_KIN_R, &w);
     } else { /* the seed's TRPLS values at the samples, interpolated (3.8.3) */
-        in->pd = sample(s, IMD_KIN_NCH + 0, t);
-        in->qd = sample(s, IMD_KIN_NCH + 1, t);
-        in->rd = sample(s, IMD_KIN_NCH + 2, t);
+        in->pd = value_at(s, IMD_KIN_NCH + 0, &w);
+        in->qd = value_at(s, IMD_KIN_NCH + 1, &w);
+        in->rd = value_at(s, IMD_KIN_NCH + 2, &w);
     }
     for (int i = 0; i < 3; i++)
-        in->a[i] = sample(s, IMD_KIN_AX + i, t) + c->bias[IMD_KIN_AX + i];
+        in->a[i] = value_at(s, IMD_KIN_AX + i, &w) + c->bias[IMD_KIN_AX + i];
     in->have_wN = 0;
     in->wN = in->wN_dot = NAN;
     if (s->have_dp) {
         /* w_N = F1 F2(t) sqrt(2 dp / rho), dp in Pa (3.8.4); never the root of dp <= 0 */
-        double dp = (sample(s, IMD_KIN_DP, t) + c->bias[IMD_KIN_DP]) * IMD_G_N;
-        double ddp = sample_deriv(s, IMD_KIN_DP, t) * IMD_G_N, dF2, F2 = F2_at(c, t, &dF2);
+        double dp = (value_at(s, IMD_KIN_DP, &w) + c->bias[IMD_KIN_DP]) * IMD_G_N;
+        double ddp = slope_at(s, IMD_KIN_DP, &w) * IMD_G_N, dF2, F2 = F2_at(c, t, &dF2);
         if (dp > 0) {
             double root = sqrt(2 * dp / c->rho);
             in->wN = c->F1 * F2 * root;

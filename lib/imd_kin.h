@@ -10,8 +10,6 @@
 
 #include <stddef.h>
 
-#include <gsl/gsl_interp.h>
-
 #include "imd_err.h"
 #include "imd_table.h"
 
@@ -57,16 +55,16 @@ typedef struct imd_kin_config {
 imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err);
 
 /* The sampled inputs, interpolated between samples by Steffen's monotone cubic
- * (as calib's curves), and the rate derivatives at the samples by the seed's
- * TRPLS rule (3.8.3). */
+ * (as calib's curves: imd_steffen, GSL's to the bit), and the rate derivatives
+ * at the samples by the seed's TRPLS rule (3.8.3). */
 typedef struct imd_kin_signals {
     size_t n;
     double *t;
     double *x[IMD_KIN_NCH];   /* p q r (rad/s), ax ay az (m/s^2), dp (mm H2O) */
     double *rate_dot[3];      /* p', q', r' at the samples (rad/s^2) */
     int have_dp;
-    gsl_interp *interp[IMD_KIN_NCH + 3];
-    gsl_interp_accel *accel[IMD_KIN_NCH + 3];
+    double *coef[IMD_KIN_NCH + 3]; /* each series' cubics, 4 an interval (imd_steffen_coef) */
+    double per_dt;                 /* 1/s: intervals per second, to guess t's interval */
 } imd_kin_signals;
 
 /* How many of the n samples (times increasing) lie at or before the configuration's
@@ -88,6 +86,13 @@ imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_
 imd_status imd_kin_signals_init(imd_kin_signals *s, size_t n, const double *t,
                                 double *const x[IMD_KIN_NCH], imd_err *err);
 void imd_kin_signals_free(imd_kin_signals *s);
+
+/* Series k at t: a channel of imd_kin_channel (no bias added), or IMD_KIN_NCH + j
+ * the TRPLS derivative of rate j; Steffen's cubic between the samples (the value
+ * of gsl_interp_steffen's gsl_interp_eval to the bit), the end sample's value
+ * outside them.  *slope (when not NULL): the cubic's slope there (gsl_interp_eval_deriv's;
+ * 0 outside the samples). */
+double imd_kin_signal_at(const imd_kin_signals *s, int k, double t, double *slope);
 
 /* The TRPLS rule: the mean of the backward and forward slopes when both have
  * the same sign, else zero; one-sided at the ends. */

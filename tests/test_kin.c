@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_interp.h>
 
 #include "imd_kin.h"
 #include "imd_motion.h"
@@ -198,6 +199,74 @@ static void test_trpls(void)
     CHECK_NEAR(d[3], 0, 0);   /* down then flat: zero (not the same sign) */
     CHECK_NEAR(d[4], 0, 0);
     CHECK_NEAR(d[5], 2, 0);
+}
+
+/* kin's interpolation of its inputs is GSL's Steffen interpolation to the bit
+ * (imd_steffen): every series (the seven channels and the three TRPLS rate
+ * derivatives) and its slope, at every sample, between samples and outside the
+ * record, against gsl_interp_eval and gsl_interp_eval_deriv on the same nodes;
+ * on decode's uniform times (the interval guessed from the step) and on times
+ * that are not uniform (the guess off by many intervals: the bisection). */
+static void test_same_as_gsl(void)
+{
+    enum { N = 120 };
+    for (int shape = 0; shape < 2; shape++) {
+        double t[N], *x[IMD_KIN_NCH];
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            x[k] = malloc(N * sizeof **x);
+        unsigned long seed = 12345;
+        for (int i = 0; i < N; i++) {
+            /* 10 Hz from 0.3 s; or steps of 0.01 to 1 s, bunched at the start */
+            t[i] = shape == 0 ? (3 + i) / 10.0 : 0.01 * i + 0.0008 * i * i;
+            for (int k = 0; k < IMD_KIN_NCH; k++) {
+                seed = seed * 6364136223846793005UL + 1442695040888963407UL;
+                double noise = (double)(seed >> 11) / 9007199254740992.0 - 0.5;
+                x[k][i] = sin(0.37 * (k + 1) * t[i]) + 0.3 * noise; /* extrema and flats */
+            }
+        }
+        x[IMD_KIN_AZ][5] = x[IMD_KIN_AZ][6] = x[IMD_KIN_AZ][7]; /* a flat stretch */
+        imd_kin_signals sig;
+        imd_err err = {0};
+        CHECK_INT(imd_kin_signals_init(&sig, N, t, x, &err), IMD_OK);
+        long checked = 0, differ = 0;
+        for (int k = 0; k < IMD_KIN_NCH + 3; k++) {
+            const double *y = k < IMD_KIN_NCH ? x[k] : sig.rate_dot[k - IMD_KIN_NCH];
+            gsl_interp *ip = gsl_interp_alloc(gsl_interp_steffen, N);
+            CHECK_INT(gsl_interp_init(ip, t, y, N), GSL_SUCCESS);
+            for (int j = 0; j < 20 * N + 40; j++) {
+                int i = j / 20 - 1; /* 20 times before the record, 20 in each interval, 40 after */
+                double at;
+                if (i < 0)
+                    at = t[0] - (20 - j) * 0.01;
+                else if (i + 1 >= N)
+                    at = t[N - 1] + (j - 20 * N) * 0.01;
+                else
+                    at = t[i] + (t[i + 1] - t[i]) * (j % 20) / 20.0;
+                double ref = at <= t[0] ? y[0] : at >= t[N - 1] ? y[N - 1]
+                                                                : gsl_interp_eval(ip, t, y, at, NULL);
+                double ref_slope = at <= t[0] || at >= t[N - 1]
+                                       ? 0 : gsl_interp_eval_deriv(ip, t, y, at, NULL);
+                double slope, v = imd_kin_signal_at(&sig, k, at, &slope);
+                checked++;
+                if (memcmp(&v, &ref, sizeof v) != 0 || memcmp(&slope, &ref_slope, sizeof v) != 0)
+                    if (differ++ < 3)
+                        fprintf(stderr, "  series %d at %.17g: %.17g %.17g, GSL %.17g %.17g\n", k,
+                                at, v, slope, ref, ref_slope);
+            }
+            gsl_interp_free(ip);
+        }
+        CHECK_INT(checked, (IMD_KIN_NCH + 3) * (20 * N + 40));
+        CHECK_INT(differ, 0);
+        imd_kin_signals_free(&sig);
+        for (int k = 0; k < IMD_KIN_NCH; k++)
+            free(x[k]);
+    }
+    /* times that do not increase are refused, as GSL refused them */
+    double t[4] = {0, 0.1, 0.1, 0.3}, v[4] = {0, 1, 2, 3}, *x[IMD_KIN_NCH] = {v, v, v, v, v, v, v};
+    imd_kin_signals sig;
+    imd_err err = {0};
+    CHECK_INT(imd_kin_signals_init(&sig, 4, t, x, &err), IMD_EINPUT);
+    CHECK_STR(err.msg, "times must increase strictly");
 }
 
 static void test_touchdown(void)
@@ -453,6 +522,7 @@ int main(void)
     test_lio_known();
     test_grid();
     test_trpls();
+    test_same_as_gsl();
     test_touchdown();
     test_gamma();
     test_pendulum_ic();
