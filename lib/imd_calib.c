@@ -572,7 +572,9 @@ static void run_free(calib_run *r)
 {
     for (int c = 0; c < r->nseries; c++)
         imd_series_free(&r->series[c]);
-    for (size_t i = 0; r->slot && i < r->nslot; i++)
+    /* only the slots rows went through: the others were never touched, and reading
+     * them would fault in pages the size of the window (a third of a drop's run) */
+    for (size_t i = 0; r->slot && i < r->nslot && i <= r->rows_in; i++)
         free(r->slot[i].text);
     free(r->slot);
 }
