@@ -35,11 +35,11 @@ static int make_long(void *arg)
     return bench_make_listing(job->layout, job->listing, 1, 8, 2064, 300, 0.02, NULL);
 }
 
-/* The stages' wall times of one run, in *total (and each stage's row when
- * `what`); 0 when every stage ran as it should. */
+/* The stages' wall times of one run, in *total, and their CPU times, in *cpu
+ * (and each stage's row when `what`); 0 when every stage ran as it should. */
 static int pipeline(const char *tools, const char *listing, const char *layout,
                     const char *calib_dir, const char *dir, const char *what, double frames,
-                    const char *drop, double *total)
+                    const char *drop, double *total, double *cpu)
 {
     char decode[1024], calib[1024], fftspec[1024], codes[1024], si[1024], filtered[1024];
     snprintf(decode, sizeof decode, "%s/decode", tools);
@@ -62,6 +62,8 @@ static int pipeline(const char *tools, const char *listing, const char *layout,
         rk = bench_exec(k, NULL, NULL);
     if (total)
         *total = rd.wall_s + rc.wall_s + rf.wall_s + rk.wall_s;
+    if (cpu)
+        *cpu = rd.cpu_s + rc.cpu_s + rf.cpu_s + rk.cpu_s;
     remove(codes);
     remove(si);
     remove(filtered);
@@ -103,7 +105,7 @@ int main(int argc, char **argv)
     if (dot)
         snprintf(dot, sizeof drop - (size_t)(dot - drop), ".ini"); /* the demo's configuration */
     int bad = pipeline(argv[1], argv[2], f8, argv[3], dir, "one drop (demo, 408 frames)", 408,
-                       drop, NULL);
+                       drop, NULL, NULL);
     if (argc > 5) { /* the NumPy/SciPy reduction of the same drop, paired */
         char *python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
         char set[1024], out[1024];
@@ -111,16 +113,19 @@ int main(int argc, char **argv)
         snprintf(out, sizeof out, "%s/bench-numpy-chain.csv", dir);
         char *theirs[] = {python, argv[5], argv[2], f8, set, drop, "0.1", NULL};
         int reps = bench_reps(5), have = 1;
-        double ours[99] = {0}, peer[99] = {0}, ratio[99] = {0}, rss = 0;
+        double ours[99] = {0}, peer[99] = {0}, ratio[99] = {0}, cpu[99] = {0}, rss = 0;
         for (int r = 0; r < reps; r++) {
             bench_run b = {0};
             if (r % 2)
                 b = bench_exec(theirs, NULL, out);
-            bad |= pipeline(argv[1], argv[2], f8, argv[3], dir, NULL, 408, drop, &ours[r]);
+            double ours_cpu = 0;
+            bad |= pipeline(argv[1], argv[2], f8, argv[3], dir, NULL, 408, drop, &ours[r],
+                            &ours_cpu);
             if (!(r % 2))
                 b = bench_exec(theirs, NULL, out);
             have &= b.status == 0;
             peer[r] = b.wall_s, ratio[r] = b.wall_s / ours[r];
+            cpu[r] = ours_cpu > 0 ? b.cpu_s / ours_cpu : 0;
             rss = b.rss_mb > rss ? b.rss_mb : rss;
         }
         remove(out);
@@ -134,9 +139,9 @@ int main(int argc, char **argv)
                       bench_median(ours, reps), 0);
             bench_row("numpy", "the same drop: bench/numpy_chain.py", 408, "frames",
                       bench_median(peer, reps), rss);
-            printf("#   the chain is %.1f times as fast (median of %d pairs, %.1f-%.1f; target: "
-                   "40 or more)\n",
-                   bench_median(ratio, reps), reps, lo, hi);
+            printf("#   the chain is %.1f times as fast (median of %d pairs, %.1f-%.1f; CPU time: "
+                   "%.1f; target: 40 or more)\n",
+                   bench_median(ratio, reps), reps, lo, hi, bench_median(cpu, reps));
         } else {
             printf("#   no NumPy/SciPy reference (Debian: python3-numpy python3-scipy)\n");
         }
@@ -159,7 +164,7 @@ int main(int argc, char **argv)
         frames = imd_frame_geometry_of(&L).frames;
     /* kin at ~16 k samples/s would take 90 s here: bench_kin times it on an hour */
     bad |= pipeline(argv[1], big, big_layout, argv[3], dir, "long record (16 MiB memory)",
-                    (double)frames, NULL, NULL);
+                    (double)frames, NULL, NULL, NULL);
     remove(big);
     remove(big_layout);
     return bad;
