@@ -56,6 +56,20 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 # Debian ships no pkg-config file for libcsv
 find_path(CSV_INCLUDE_DIR csv.h REQUIRED)
 find_library(CSV_LIBRARY csv REQUIRED)
+# Each tool is a process, and a chain of four starts four: loading GSL and FFTW as shared
+# objects (their relocations, the pages they touch) is 1-2 ms of each start on a virtual
+# machine, where a page fault costs 20 us (docs/performance.md). Debian's -dev packages ship
+# the archives too.
+option(IMD_STATIC_LIBS "Link libcsv, inih, GSL and FFTW from their static archives (faster start-up)" OFF)
+if(IMD_STATIC_LIBS)
+  set(IMD_DEP_LIBS)
+  foreach(lib csv inih gsl gslcblas fftw3)
+    find_library(IMD_LIB_${lib} NAMES lib${lib}.a REQUIRED)
+    list(APPEND IMD_DEP_LIBS ${IMD_LIB_${lib}})
+  endforeach()
+else()
+  set(IMD_DEP_LIBS ${CSV_LIBRARY} PkgConfig::INIH PkgConfig::GSL PkgConfig::FFTW3)
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(tools)

@@ -38,4 +38,4 @@ add_library(imudrop STATIC
   imd_flight.c
 )
 target_include_directories(imudrop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})
-target_link_libraries(imudrop PUBLIC ${CSV_LIBRARY} PkgConfig::INIH PkgConfig::GSL PkgConfig::FFTW3 m)
+target_link_libraries(imudrop PUBLIC ${IMD_DEP_LIBS} m)
