@@ -574,6 +574,8 @@ endforeach()
 set(HOSTILE sh tests/cli/hostile_checks.sh)
 imd_cli(hostile_long_history 0 --stdout-has re-runs -- ${HOSTILE} long_history)
 # the stream: endless, enormous and wide inputs
+# a name that closes gnuplot's quotes and calls the shell: kin, kinfit and fftspec ran it
+imd_cli(hostile_plot_injection 0 --stdout-has "11 pictures, no command run" -- ${HOSTILE} plot_injection)
 imd_cli(hostile_stream_dev_zero 3 --one-line --stdin /dev/zero --stderr "(standard input):1: NUL byte: this is not a text stream" -- fftspec)
 imd_cli(hostile_stream_long_line 3 --one-line --stderr "(standard input):1: line longer than 4 MiB" -- ${HOSTILE} long_line)
 imd_cli(hostile_stream_wide 0 --stdout-has "f_Hz,A_c99999_m,B_c99999_m" -- ${HOSTILE} wide)

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_buf.h"
 #include "imd_fftspec.h"
 #include "imd_tool.h"
 
@@ -118,16 +119,26 @@ static imd_status plot(const imd_fftspec *fs, const char *file, const char *sour
                                                        : "svg size 1000,640 dynamic";
     FILE *gp = s ? NULL : imd_gnuplot_open(err);
     if (gp) {
-        fprintf(gp, "set terminal %s\nset output '%s'\nset key autotitle columnhead\n"
-                    "set xlabel 'frequency f (Hz)'\nset ylabel 'normalised amplitude F/F_{max} (1)'\n"
-                    "set title \"Normalised amplitude spectra: %s, t = %g to %g s, %s weighting\" noenhanced\n"
-                    "set grid\nset yrange [0:*]\nplot ",
-                term, file, source, fs->times[fs->i0], fs->times[fs->i1 - 1],
-                fs->opts->window == IMD_WINDOW_HANN ? "Hann" : "uniform");
+        /* every name from outside quoted by imd_gnuplot_string: nothing in it runs */
+        imd_buf title = {0}; /* a title cut short only when memory is out */
+        imd_buf_printf(&title, "%s, t = %g to %g s, %s weighting", source, fs->times[fs->i0],
+                       fs->times[fs->i1 - 1],
+                       fs->opts->window == IMD_WINDOW_HANN ? "Hann" : "uniform");
+        fprintf(gp, "set terminal %s\nset output ", term);
+        imd_gnuplot_string(gp, file, NULL);
+        fputs("\nset key autotitle columnhead\nset xlabel 'frequency f (Hz)'\n"
+              "set ylabel 'normalised amplitude F/F_{max} (1)'\nset title ", gp);
+        imd_gnuplot_string(gp, "Normalised amplitude spectra: ", imd_buf_str(&title));
+        imd_buf_free(&title);
+        fputs(" noenhanced\nset grid\nset yrange [0:*]\nplot ", gp);
         /* every ::1 leaves out f = 0: the mean is no part of a spectrum's shape */
-        for (int c = 0; c < fs->ncols; c++)
-            fprintf(gp, "%s'%s' every ::1 using 1:%d with lines title '%s' noenhanced", c ? ", " : "",
-                    path, 2 + 5 * c + 4, imd_fftspec_name(fs, c));
+        for (int c = 0; c < fs->ncols; c++) {
+            fputs(c ? ", " : "", gp);
+            imd_gnuplot_string(gp, path, NULL);
+            fprintf(gp, " every ::1 using 1:%d with lines title ", 2 + 5 * c + 4);
+            imd_gnuplot_string(gp, imd_fftspec_name(fs, c), NULL);
+            fputs(" noenhanced", gp);
+        }
         fprintf(gp, "\n");
         s = imd_gnuplot_close(gp, file, err);
     } else if (!s) {

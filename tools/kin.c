@@ -64,33 +64,6 @@ static int write_row(const imd_kin_state *s, void *user)
     return write_one(s, k->out) || (k->copy && write_one(s, k->copy));
 }
 
-/* Figures like the seed's 3.62 (angles) and 3.63 (speeds, trajectory). */
-static imd_status plot(const char *data, const char *prefix, const char *title, imd_err *err)
-{
-    FILE *gp = imd_gnuplot_open(err);
-    if (!gp)
-        return err->status;
-    fprintf(gp, "set terminal svg size 1000,640 dynamic\nset key autotitle columnhead noenhanced\n"
-                "set grid\nset xlabel 'time t (s)'\n");
-    fprintf(gp, "set output '%s.angles.svg'\nset ylabel 'angle (deg)'\n"
-                "set title \"Euler angles and attitude: %s\" noenhanced\n"
-                "plot '%s' using 1:2 with lines, '' using 1:3 with lines, '' using 1:4 with lines, "
-                "'' using 1:23 with lines\n",
-            prefix, title, data);
-    fprintf(gp, "set output '%s.speeds.svg'\nset ylabel 'speed (m/s)'\n"
-                "set title \"Velocity of P in body axes and airspeed at the canopy cp: %s\" noenhanced\n"
-                "plot '%s' using 1:14 with lines, '' using 1:15 with lines, '' using 1:16 with lines, "
-                "'' using 1:17 with lines\n",
-            prefix, title, data);
-    fprintf(gp, "set output '%s.trajectory.svg'\nset xlabel 'X (m)'\nset ylabel 'Y (m)'\n"
-                "set zlabel 'height above release, -Z (m)' rotate\nset view 60, 30\n"
-                "set xyplane relative 0\n"
-                "set title \"Trajectory of P in inertial axes: %s\" noenhanced\n"
-                "splot '%s' using 11:12:(-$13) with lines title 'P'\n",
-            prefix, title, data);
-    return imd_gnuplot_close(gp, prefix, err);
-}
-
 static int write_one(const imd_kin_state *s, imd_out *out)
 {
     const double d = 180 / M_PI;
@@ -240,7 +213,8 @@ int main(int argc, char **argv)
         imd_out_free(&copy);
         fclose(copy_fp);
         if (!run)
-            run = plot(copy_path, imd_arg_str(&doc, &args, "plot"), table.in.name, &err);
+            run = imd_plot_kinematics(copy_path, imd_arg_str(&doc, &args, "plot"), table.in.name,
+                                      &err);
         remove(copy_path);
     }
     if (run)

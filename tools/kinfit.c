@@ -191,16 +191,21 @@ static imd_status plot(const char *data, const char *prefix, const char *title, 
     FILE *gp = imd_gnuplot_open(err);
     if (!gp)
         return err->status;
-    fprintf(gp, "set terminal svg size 1000,900 dynamic\nset key noenhanced outside right\n"
-                "set grid\nset output '%s.fit.svg'\nset multiplot layout 2,1 title \"kinfit: %s\" noenhanced\n"
-                "set ylabel 'axial speed (m/s)'\n"
-                "plot '%s' using 1:2 with lines lw 2 title 'w_N (Pitot)', "
-                "'' using 1:12 with lines dt 2 title 'w_P before', '' using 1:5 with lines title 'w_P after'\n"
-                "set xlabel 'time t (s)'\nset ylabel 'P, level axes (m/s)'\n"
-                "plot '%s' using 1:13 with lines dt 2 title 'V_X before', '' using 1:14 with lines dt 2 "
-                "title 'V_Y before', '' using 1:6 with lines title 'V_X after', '' using 1:7 with lines "
-                "title 'V_Y after'\nunset multiplot\n",
-            prefix, title, data, data);
+    /* every name from outside quoted by imd_gnuplot_string: nothing in it runs */
+    fputs("set terminal svg size 1000,900 dynamic\nset key noenhanced outside right\n"
+          "set grid\nset output ", gp);
+    imd_gnuplot_string(gp, prefix, ".fit.svg");
+    fputs("\nset multiplot layout 2,1 title ", gp);
+    imd_gnuplot_string(gp, "kinfit: ", title);
+    fputs(" noenhanced\nset ylabel 'axial speed (m/s)'\nplot ", gp);
+    imd_gnuplot_string(gp, data, NULL);
+    fputs(" using 1:2 with lines lw 2 title 'w_N (Pitot)', '' using 1:12 with lines dt 2 "
+          "title 'w_P before', '' using 1:5 with lines title 'w_P after'\n"
+          "set xlabel 'time t (s)'\nset ylabel 'P, level axes (m/s)'\nplot ", gp);
+    imd_gnuplot_string(gp, data, NULL);
+    fputs(" using 1:13 with lines dt 2 title 'V_X before', '' using 1:14 with lines dt 2 "
+          "title 'V_Y before', '' using 1:6 with lines title 'V_X after', '' using 1:7 with lines "
+          "title 'V_Y after'\nunset multiplot\n", gp);
     return imd_gnuplot_close(gp, prefix, err);
 }
 

@@ -34,6 +34,25 @@ huge) # values near 1e308: their spectra overflow a double (empty cells with sta
     fftspec -m "$2" --partition 3.2:1.6 ;;
 denormal) # a time step of 5e-324 s: an infinite rate (empty frequency cells before)
   printf 't_s,a_m\n0,1\n5e-324,2\n1e-323,1\n' | fftspec ;;
+plot_injection) # a file name and a prefix that close gnuplot's quotes and call the shell:
+  # every name reaches gnuplot quoted (imd_gnuplot_string); before, kin, kinfit and fftspec ran it
+  root=$(pwd)
+  cd "$IMD_WORK" || exit 1
+  run() { # TOOL ARGS...: status 0, the pictures drawn, no shell command run
+    "$@" > out.csv 2> err || { echo "$1: exit status $?: $(cat err)"; exit 1; }
+    [ ! -e pwned ] || { echo "$1: gnuplot ran the shell"; exit 1; }
+  }
+  bad="x'; system 'touch pwned'; '"
+  decode -q "$root/drops/demo/demo.lst" | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5 > "$bad.csv"
+  run kin -q --drop "$root/drops/demo/demo.ini" --ic ic.ini --plot "$bad" "$bad.csv"
+  cp out.csv "$bad.kin.csv"
+  run kinfit -q --mc 0 --drop "$root/drops/demo/demo.ini" --plot "$bad" "$bad.csv"
+  run fftspec -q -c p_rad_s --plot "$bad.svg" "$bad.csv"
+  run sim -q -m "$root/drops/demo/model.ini" --ic ic.ini --plot "$bad.sim"
+  cp out.csv "$bad.sim.csv"
+  run compare -q --plot "$bad.cmp" "$bad.kin.csv" "$bad.sim.csv"
+  n=$(ls | grep -c "^x'; system 'touch pwned'; '.*svg$")
+  [ "$n" = 11 ] && echo "11 pictures, no command run" || echo "$n pictures" ;;
 plot_missing_dir) # refused before any input is read; gnuplot's error and SVG went into the stream
   fftspec --plot "$IMD_WORK/no/such/dir/x.svg" tests/data/tones.csv > "$IMD_WORK/out"
   status=$?
