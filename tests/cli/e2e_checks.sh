@@ -4,23 +4,7 @@
 set -u
 syn="synth -c drops/demo/synth.ini -d drops/demo/demo.ini"
 w=$IMD_WORK
-rows() { grep -v '^#' | tail -n +2; }
-nrows() { rows < "$1" | wc -l | tr -d ' '; }
-# Every stage's exit status and row count are looked at before any bound: a stage that fails,
-# or writes nothing, fails the case (a "within bounds" over no rows proves nothing).
-#   stage WANT_STATUS OUTPUT COMMAND...   runs COMMAND > OUTPUT
-stage() {
-  want=$1 out=$2
-  shift 2
-  "$@" > "$out" 2> "$out.err"
-  got=$?
-  [ "$got" = "$want" ] || { echo "$1: exit status $got, want $want:"; cat "$out.err"; exit 1; }
-}
-# the same number of data rows in FILE as N (the stage's own name for the message)
-same_rows() { # NAME FILE N
-  n=$(nrows "$2")
-  [ "$n" -gt 0 ] && [ "$n" = "$3" ] || { echo "$1: $n data rows, want $3"; exit 1; }
-}
+. tests/cli/stages.sh # rows, nrows, stage, same_rows
 # the truth's codes, column by column: true (before the fault) or listed (after)
 truth_codes() { # FILE true|listed
   rows < "$1" | awk -F, -v which="$2" 'BEGIN { OFS = "," }

@@ -10,20 +10,7 @@ set -u
 w=$IMD_WORK
 model=${2:-drops/demo/model.ini}
 drop=drops/demo/demo.ini
-rows() { grep -v '^#' | tail -n +2; }
-nrows() { rows < "$1" | wc -l | tr -d ' '; }
-# stage WANT_STATUS OUTPUT COMMAND...: runs COMMAND > OUTPUT; any other status ends the case
-stage() {
-  want=$1 out=$2
-  shift 2
-  "$@" > "$out" 2> "$out.err"
-  got=$?
-  [ "$got" = "$want" ] || { echo "$1: exit status $got, want $want:"; cat "$out.err"; exit 1; }
-}
-same_rows() { # NAME FILE N
-  n=$(nrows "$2")
-  [ "$n" -gt 0 ] && [ "$n" = "$3" ] || { echo "$1: $n data rows, want $3"; exit 1; }
-}
+. tests/cli/stages.sh # rows, nrows, stage, same_rows
 # the value of column NAME in the row of FILE at time T
 at() { # FILE NAME T
   rows < "$1" > "$w/at.rows"
