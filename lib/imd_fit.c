@@ -11,6 +11,8 @@
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
+#include "imd_axes.h"
+
 const char *const imd_fit_group[IMD_FIT_NGROUPS] = {"pitot", "drift_X", "drift_Y", "vcp"};
 
 void imd_fit_defaults(imd_fit_config *f, const imd_kin_config *c)
@@ -80,7 +82,7 @@ static int keep_row(const imd_kin_state *s, void *user)
     size_t i = k->n++;
     k->t[i] = s->t, k->uP[i] = s->uP, k->vP[i] = s->vP, k->wP[i] = s->wP, k->wN[i] = s->wN;
     double L[3][3];
-    imd_kin_lio(s->phi, s->theta, s->psi, L);
+    imd_axes_lio(s->phi, s->theta, s->psi, L);
     k->VX[i] = L[0][0] * s->uP + L[0][1] * s->vP + L[0][2] * s->wP;
     k->VY[i] = L[1][0] * s->uP + L[1][1] * s->vP + L[1][2] * s->wP;
     k->Vcp[i] = s->Vcp, k->Z[i] = s->Z;

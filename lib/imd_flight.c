@@ -77,7 +77,7 @@ imd_status imd_flight_prescribed(imd_flight *f, const imd_motion *motion,
         imd_motion_euler(motion, t, e, ed);
         imd_motion_rates(motion, t, w);
         imd_motion_velocity_body(motion, t, v);
-        imd_kin_lio(e[0], e[1], e[2], L);
+        imd_axes_lio(e[0], e[1], e[2], L);
         imd_motion_sensors(motion, t, drop->accel_pos, drop->g, pitot_factor(drop, t), drop->rho,
                            in);
         for (int j = 0; j < 3; j++) {

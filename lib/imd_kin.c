@@ -10,6 +10,7 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
 
+#include "imd_axes.h"
 #include "imd_ini.h"
 
 const char *const imd_kin_channel[IMD_KIN_NCH] = {"p_rad_s", "q_rad_s", "r_rad_s", "ax_m_s2",
@@ -292,16 +293,6 @@ static double sample_deriv(imd_kin_signals *s, int k, double t)
 
 /* ---- the equations ---------------------------------------------------------------------- */
 
-void imd_kin_lio(double phi, double theta, double psi, double L[3][3])
-{
-    double sf = sin(phi), cf = cos(phi), st = sin(theta), ct = cos(theta), sp = sin(psi),
-           cp = cos(psi);
-    /* Eqn 2.23 */
-    L[0][0] = ct * cp, L[0][1] = sf * st * cp - cf * sp, L[0][2] = cf * st * cp + sf * sp;
-    L[1][0] = ct * sp, L[1][1] = sf * st * sp + cf * cp, L[1][2] = cf * st * sp - sf * cp;
-    L[2][0] = -st, L[2][1] = sf * ct, L[2][2] = cf * ct;
-}
-
 typedef struct inputs {
     double p, q, r, pd, qd, rd, a[3], wN, wN_dot;
     int have_wN;
@@ -393,7 +384,7 @@ static int rhs(double t, const double y[], double dy[], void *params)
         dy[5] = 0; /* w_O is w_N here (C2.4): the state takes w_N at each output step; its
                     * slope is not integrated, being infinite where dp rises from 0 */
     /* C2.9 then C2.10: V_P = V_O + w x r_PO, to inertial axes, integrated */
-    /* L_IO (Eqn 2.23) as imd_kin_lio computes it, from the sines and cosines
+    /* L_IO (Eqn 2.23) as imd_axes_lio computes it, from the sines and cosines
      * already at hand: a third of the run was these functions */
     double sps = sin(y[2]), cps = cos(y[2]);
     const double L[3][3] = {{cth * cps, sph * sth * cps - cph * sps, cph * sth * cps + sph * sps},
@@ -433,7 +424,7 @@ static void fill_state(const run_ctx *x, double t, const double y[], imd_kin_sta
     s->Vnose = sqrt(un * un + vn * vn + s->w * s->w);         /* 2.7 */
     s->alpha_r_nose = atan2(sqrt(un * un + vn * vn), s->w);   /* 2.8 */
     double L[3][3];
-    imd_kin_lio(s->phi, s->theta, s->psi, L);
+    imd_axes_lio(s->phi, s->theta, s->psi, L);
     s->attitude = acos(fmax(-1, fmin(1, L[2][2])));           /* 2.28 */
     s->gamma = atan2(L[1][2], L[0][2]);                        /* 2.29: the axis in IXY */
     /* 2.29 as printed, a body angle that leaves psi out: the principal value of the
@@ -580,7 +571,7 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
     read_inputs(&x, t0, &in);
     double y[9] = {c->phi0, c->theta0, c->psi0, in.q * c->z0, -in.p * c->z0, 0, 0, 0, 0};
     double L[3][3];
-    imd_kin_lio(c->phi0, c->theta0, c->psi0, L);
+    imd_axes_lio(c->phi0, c->theta0, c->psi0, L);
     for (int i = 0; i < 3; i++) /* P starts where the body puts it: I is at O */
         y[6 + i] = L[i][2] * c->z_ref;
     double t = t0;

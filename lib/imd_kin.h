@@ -157,7 +157,5 @@ imd_status imd_kin_ic_row(const imd_kin_config *cfg, const imd_kin_grid *g, size
 imd_status imd_kin_run(const imd_kin_config *cfg, imd_kin_signals *sig, imd_kin_sink sink,
                        void *user, imd_kin_result *res, imd_err *err);
 
-/* L_IO of Eqn 2.23 (body to inertial), row-major. */
-void imd_kin_lio(double phi, double theta, double psi, double L[3][3]);
 
 #endif

@@ -2,6 +2,7 @@
 
 #include <math.h>
 
+#include "imd_axes.h"
 #include "imd_kin.h"
 
 void imd_motion_euler(const imd_motion *m, double t, double e[3], double edot[3])
@@ -31,7 +32,7 @@ void imd_motion_velocity_body(const imd_motion *m, double t, double v[3])
     double w[3], e[3], d[3], L[3][3];
     imd_motion_rates(m, t, w);
     imd_motion_euler(m, t, e, d);
-    imd_kin_lio(e[0], e[1], e[2], L);
+    imd_axes_lio(e[0], e[1], e[2], L);
     double drift[3] = {m->drift_X * sin(0.1 * t), m->drift_Y * (1 - cos(0.15 * t)),
                        m->descent * (1 - exp(-t / m->descent_tau))};
     /* the pendulum part, w x (0, 0, z0), plus the drift in body axes (L_OI = L_IO^T) */
@@ -45,7 +46,7 @@ void imd_motion_velocity(const imd_motion *m, double t, double V[3])
     double v[3], e[3], d[3], L[3][3];
     imd_motion_velocity_body(m, t, v);
     imd_motion_euler(m, t, e, d);
-    imd_kin_lio(e[0], e[1], e[2], L);
+    imd_axes_lio(e[0], e[1], e[2], L);
     for (int i = 0; i < 3; i++)
         V[i] = L[i][0] * v[0] + L[i][1] * v[1] + L[i][2] * v[2];
 }
@@ -76,7 +77,7 @@ void imd_motion_sensors(const imd_motion *m, double t, const double pos[3][3], d
     imd_motion_velocity(m, t - h, Va);
     imd_motion_velocity(m, t + h, Vb);
     imd_motion_euler(m, t, e, d);
-    imd_kin_lio(e[0], e[1], e[2], L);
+    imd_axes_lio(e[0], e[1], e[2], L);
     double wd[3], A[3], a[3], g0[3];
     for (int i = 0; i < 3; i++) {
         wd[i] = (wb[i] - wa[i]) / (2 * h);

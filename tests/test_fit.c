@@ -8,6 +8,7 @@
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
+#include "imd_axes.h"
 #include "imd_fit.h"
 #include "imd_motion.h"
 #include "imd_test.h"
@@ -110,8 +111,8 @@ static void recover(const char *name, const double *bias, const int *want, const
     imd_motion_advance(&swing, 0, r.t_last, 4000, X);
     imd_motion_euler(&swing, 0, e0, dd);
     imd_motion_euler(&swing, r.t_last, e1, dd);
-    imd_kin_lio(e0[0], e0[1], e0[2], L0);
-    imd_kin_lio(e1[0], e1[1], e1[2], L1);
+    imd_axes_lio(e0[0], e0[1], e0[2], L0);
+    imd_axes_lio(e1[0], e1[1], e1[2], L1);
     double fallen = X[2] + (L1[2][2] - L0[2][2]) * c.z_ref;
     printf("%s: fallen %.2f m, the truth %.2f m\n", name, r.fallen_fit, fallen);
     CHECK_NEAR(r.fallen_fit, fallen, 0.5);

@@ -5,6 +5,7 @@
 
 #include <gsl/gsl_errno.h>
 
+#include "imd_axes.h"
 #include "imd_kin.h"
 #include "imd_motion.h"
 #include "imd_stream.h"
@@ -90,7 +91,7 @@ static errors run_case(const char *name, const imd_motion *m, const double pos[3
         double ea[3], ed[3], v[3], L[3][3];
         imd_motion_euler(m, s->t, ea, ed);
         imd_motion_velocity_body(m, s->t, v);
-        imd_kin_lio(ea[0], ea[1], ea[2], L);
+        imd_axes_lio(ea[0], ea[1], ea[2], L);
         double got_e[3] = {s->phi, s->theta, s->psi}, got_v[3] = {s->u, s->v, s->w};
         double got_x[3] = {s->X, s->Y, s->Z};
         for (int k = 0; k < 3; k++) {
@@ -315,13 +316,13 @@ static void test_theta_ninety(void)
 }
 
 /* L_IO of Eqn 2.23 against matrices worked by hand, not through the function under test (the
- * reference model of the cases above calls imd_kin_lio too, so an error in it would cancel). */
+ * reference model of the cases above calls imd_axes_lio too, so an error in it would cancel). */
 static void check_matrix(const char *name, double phi, double theta, double psi,
                          const double want[3][3])
 {
     double L[3][3];
     const double deg = M_PI / 180;
-    imd_kin_lio(phi * deg, theta * deg, psi * deg, L);
+    imd_axes_lio(phi * deg, theta * deg, psi * deg, L);
     int bad = 0;
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
