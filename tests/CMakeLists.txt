@@ -349,6 +349,7 @@ imd_cli(synth_model_differs 3 --one-line --stderr "drops/demo/model.ini: g (m/s^
 imd_cli(synth_model_cp_differs 3 --one-line --stderr "the cp's z from the IMU's origin (m): the model has -8.114, the drop configuration -6" -- sh -c "sed 's/^cp_z_m = -8.114 /cp_z_m = -6 /' drops/demo/demo.ini > $IMD_WORK/d.ini && synth -c drops/demo/synth.ini -d $IMD_WORK/d.ini")
 imd_cli(synth_model_and_motion 3 --one-line --stderr "[motion] and [model] both given" -- sh -c "cp drops/demo/synth.ini $IMD_WORK/s.ini && printf '[motion]\\nphi_amp_deg = 3\\n' >> $IMD_WORK/s.ini && sed -i 's|^file = model.ini|file = ${PROJECT_SOURCE_DIR}/drops/demo/model.ini|' $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
 imd_cli(synth_rates_no_model 3 --one-line --stderr "[model] gives rates but no file" -- sh -c "grep -v '^file = ' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
+imd_cli(synth_title_long 3 --one-line --stderr-re "s\\.ini:[0-9]+: \\[synth\\] title: longer than 95 characters" -- sh -c "sed 's/^title = .*/title = '$(printf 'T%.0s' $(seq 1 96))'/' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
 imd_cli(synth_model_missing 4 --one-line --stderr "cannot open model configuration" -- sh -c "sed 's|^file = model.ini|file = nonexistent.ini|' drops/demo/synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d drops/demo/demo.ini")
 imd_cli(synth_help 0 --stdout-has "Usage: synth --config FILE --drop FILE [OPTION]..." -- synth --help)
 foreach(d 02 10 25 29)
