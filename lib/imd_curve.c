@@ -370,14 +370,18 @@ enum {
     PLACE_REACH = 3,    /* the candidates' reach either side of m's extreme */
     PLACE_MARGIN = 4,   /* readings either side of the candidates that judge them */
     SETTLE = PLACE_REACH + PLACE_MARGIN,
+    HIDDEN_LEAST = 4,   /* readings a segment needs to be judged hidden by the noise */
     PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3
 };
 /* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
  * less, to 4 sigma, where 0.8 of the loop's width is less (a turn the input
  * makes within the noise still moves m by the loop's width: it must be seen);
- * never less than two converter steps.  A step against the branch is one
- * beyond half a step and 1 sigma. */
-static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STEP_SIGMAS = 1;
+ * never less than two converter steps, or 0.8 of the loop where that is
+ * less, down to 1.25 steps (TAU_STEPS_LEAST: one step is a flicker of the
+ * quantisation).  A step against the branch is one beyond half a step and 1
+ * sigma. */
+static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STEP_SIGMAS = 1,
+                    TAU_STEPS_LEAST = 1.25;
 
 imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule rule,
                            size_t window, double step_out, imd_err *err)
@@ -396,13 +400,13 @@ imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule
     s->f = malloc(w * sizeof *s->f);
     s->branch = malloc(w);
     s->blind = calloc(w, 1);
-    s->seed_branch = malloc(w);
-    if (!s->out || !s->r || !s->f || !s->branch || !s->blind || !s->seed_branch) {
+    if (!s->out || !s->r || !s->f || !s->branch || !s->blind) {
         imd_series_free(s);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
     s->direction = -1;
     s->pending = -1;
+    s->seg_wmin = INFINITY;
     /* a converter step in input units, by the curve's mean slope */
     const imd_branch *b = &c->branch[IMD_RISING];
     s->step_in = fabs(step_out) * (b->in_hi - b->in_lo) / (b->out_hi - b->out_lo);
@@ -418,7 +422,6 @@ void imd_series_free(imd_series *s)
     free(s->f);
     free(s->branch);
     free(s->blind);
-    free(s->seed_branch);
     memset(s, 0, sizeof *s);
 }
 
@@ -632,14 +635,24 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
  * than the loop's width (a change of branch cannot be told from the noise)
  * and m moved less than both together over the whole segment (the input made
  * no swing of its own there): the input's own noise may be switching the
- * branch from reading to reading, and one branch held through the segment
- * would be biased.  Its readings take the seed's rule's branch, which follows
- * every change of the output and is not biased either way. */
+ * branch from reading to reading, and the turns found there are the noise's.
+ * A reading's branch there is a coin toss for any rule: one branch held
+ * through the segment would be biased by half the loop's width; the seed's
+ * rule, changing branch with every reversal of the output, is as often wrong
+ * as right, by the whole width (rms: the width over root 2).  Its readings
+ * take the mean of both branches, as the seed's rule does before it knows a
+ * direction: half the width off on every reading, and biased neither way. */
 static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
 {
+    /* (tau is at most 6 sigma, the loop's mean width at least its least since
+     * the segment began: where that is wider, nothing to scan) */
+    if (TURN_SIGMAS * s->sigma < 0.999 * s->seg_wmin)
+        return;
     double lo = INFINITY, hi = -INFINITY, loop = 0;
     long n = 0;
-    for (uint64_t i = a < s->popped ? s->popped : a; i < z; i++) {
+    if (a < s->popped)
+        a = s->popped;
+    for (uint64_t i = a; i < z; i++) {
         size_t q = slot(s, i);
         double m = 0.5 * (s->r[q] + s->f[q]);
         if (isnan(m))
@@ -649,15 +662,15 @@ static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
         loop += fabs(s->r[q] - s->f[q]);
         n++;
     }
-    if (!n)
-        return;
+    if (n < HIDDEN_LEAST)
+        return; /* (too few readings to judge: a segment at the record's end) */
     loop /= (double)n;
     double tau = TURN_SIGMAS_LEAST * s->sigma > TURN_LOOP * loop ? TURN_SIGMAS_LEAST * s->sigma
                                                                  : TURN_LOOP * loop;
     tau = TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
     if (!(tau > loop && hi - lo < tau + loop))
         return;
-    for (uint64_t i = a < s->popped ? s->popped : a; i < z; i++)
+    for (uint64_t i = a; i < z; i++)
         s->blind[slot(s, i)] = 1;
 }
 
@@ -670,6 +683,14 @@ static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint6
     if (s->turns)
         judge_segment(s, s->seg_k, p);
     s->seg_k = p;
+    /* the least loop width since the new segment began */
+    s->seg_wmin = INFINITY;
+    for (uint64_t i = p < s->popped ? s->popped : p; i < s->judged; i++) {
+        size_t q = slot(s, i);
+        double w = fabs(s->r[q] - s->f[q]);
+        if (w < s->seg_wmin) /* (false for a gap's NAN) */
+            s->seg_wmin = w;
+    }
     s->turns++;
 }
 
@@ -720,17 +741,24 @@ static void judge(imd_series *s)
 {
     uint64_t k = s->judged++;
     s->branch[slot(s, k)] = (signed char)s->direction;
+    s->blind[slot(s, k)] = 0;
     if (s->pending >= 0 && k >= s->pending_j + SETTLE)
         settle(s);
     double m = midpoint(s, k);
     if (isnan(m))
         return; /* no reading, or outside a branch: no evidence of direction */
     double wk = fabs(s->r[slot(s, k)] - s->f[slot(s, k)]);
-    s->blind[slot(s, k)] = 0;
+    s->seg_wmin = wk < s->seg_wmin ? wk : s->seg_wmin;
     double loop = TURN_LOOP * wk;
     double tau = TURN_SIGMAS_LEAST * s->sigma > loop ? TURN_SIGMAS_LEAST * s->sigma : loop;
     tau = TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
-    tau = 2 * s->step_in > tau ? 2 * s->step_in : tau;
+    /* the least: two converter steps, or where the loop is narrower than 2.5
+     * steps (the accelerometers) 0.8 of it, but never under 1.25 steps (one
+     * step is a flicker of the quantisation) */
+    double least = 2 * s->step_in;
+    least = loop < least ? loop : least;
+    least = TAU_STEPS_LEAST * s->step_in > least ? TAU_STEPS_LEAST * s->step_in : least;
+    tau = least > tau ? least : tau;
     switch (s->direction) {
     case -1:
         if (!s->have_m) {
@@ -767,28 +795,18 @@ void imd_series_push(imd_series *s, double out)
     uint64_t k = s->pushed++;
     size_t i = slot(s, k);
     s->out[i] = out;
-    s->r[i] = s->f[i] = NAN;
     if (s->rule == IMD_DIRECTION_PREVIOUS) {
         /* the seed's rule, as it always was: readings without output are skipped */
+        s->r[i] = NAN;
         if (!isnan(out))
             imd_curve_input(s->curve, &s->seed, out, &s->r[i]);
         return;
     }
-    /* the seed's rule's branch for this reading, as imd_curve_input picks it */
-    imd_hysteresis *h = &s->seed;
-    if (!isnan(out)) {
-        if (h->have_previous && out != h->previous)
-            h->direction = (out - h->previous) * s->curve->slope > 0 ? IMD_RISING : IMD_FALLING;
-        h->previous = out;
-        h->have_previous = 1;
-    }
-    s->seed_branch[i] = (signed char)h->direction;
     const imd_branch *up = &s->curve->branch[IMD_RISING], *down = &s->curve->branch[IMD_FALLING];
-    if (out >= up->out_lo && out <= up->out_hi)
-        s->r[i] = branch_eval(up, out);
-    if (out >= down->out_lo && out <= down->out_hi)
-        s->f[i] = branch_eval(down, out);
-    double m = 0.5 * (s->r[i] + s->f[i]);
+    double r = out >= up->out_lo && out <= up->out_hi ? branch_eval(up, out) : NAN;
+    double f = out >= down->out_lo && out <= down->out_hi ? branch_eval(down, out) : NAN;
+    s->r[i] = r, s->f[i] = f;
+    double m = 0.5 * (r + f);
     if (!isnan(m))
         noise_update(s, m);
     /* the zigzag judges a reading once the noise estimate has seen past it */
@@ -815,30 +833,4 @@ void imd_series_end(imd_series *s)
     if (p <= k)
         label(s, !s->direction, p, p, k);
     judge_segment(s, s->seg_k, k + 1);
-}
-
-int imd_series_ready(const imd_series *s, int end)
-{
-    if (s->pushed == s->popped)
-        return 0;
-    return end || s->pushed - s->popped >= s->window;
-}
-
-int imd_series_pop(imd_series *s, double *in)
-{
-    size_t i = slot(s, s->popped++);
-    if (isnan(s->out[i])) {
-        *in = NAN;
-        return 0;
-    }
-    if (s->rule == IMD_DIRECTION_PREVIOUS) {
-        *in = s->r[i];
-        return isnan(*in);
-    }
-    int b = s->blind[i] ? s->seed_branch[i] : s->branch[i];
-    *in = b == IMD_RISING    ? s->r[i]
-          : b == IMD_FALLING ? s->f[i]
-          : (isnan(s->r[i]) || isnan(s->f[i])) ? NAN
-                                               : 0.5 * (s->r[i] + s->f[i]);
-    return isnan(*in);
 }

@@ -6,6 +6,7 @@
 #ifndef IMD_CURVE_H
 #define IMD_CURVE_H
 
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -91,10 +92,12 @@ typedef enum imd_direction_rule {
  * at every branch change, onward, so that the input's turns are the extremes
  * of m.  A turn is confirmed when m falls back from its running extreme by
  * more than tau (its own hysteresis: a few times the noise of m, estimated as
- * the record goes, or two converter steps); the turn is then placed at the
- * extreme and the readings from there on take the other branch.  Decisions
- * wait for a lookahead window: a reading is final `window - 1` readings
- * later, and memory is the window's, whatever the record's length. */
+ * the record goes, or a converter step or two); the turn is then placed near
+ * the extreme and the readings from there on take the other branch.  Where
+ * the noise hides the loop (the threshold wider than it, and the input
+ * making no swing of its own), the readings take the mean of both branches.
+ * Decisions wait for a lookahead window: a reading is final `window - 1`
+ * readings later, and memory is the window's, whatever the record's length. */
 #define IMD_SERIES_ORDERS 7
 
 typedef struct imd_series {
@@ -106,14 +109,14 @@ typedef struct imd_series {
     double *r, *f;        /* it on the rising and the falling branch (NAN: outside); for
                              IMD_DIRECTION_PREVIOUS, r is the seed's answer */
     signed char *branch;  /* IMD_RISING, IMD_FALLING, or -1: not known (the mean of both) */
-    unsigned char *blind; /* 1: the noise hides the loop there: the seed's rule's branch */
-    signed char *seed_branch; /* the branch the seed's rule gives each reading */
+    unsigned char *blind; /* 1: the noise hides the loop there: the mean of both branches */
     uint64_t pushed, judged, popped;
     int direction;        /* of the open segment; -1 before the first turn */
     int have_m;           /* a value of m has been judged */
     double ext, lo, hi;   /* the running extreme of m (lo and hi before the first turn) */
     uint64_t ext_k, lo_k, hi_k; /* their readings */
     uint64_t seg_k;       /* where the last placed turn put the change of branch */
+    double seg_wmin;      /* the least loop width read since then */
     int pending;          /* the direction of a turn found but not yet placed, or -1 */
     uint64_t pending_j;   /* the extreme of m it was found at */
     uint64_t turns;       /* turns placed */
@@ -136,10 +139,35 @@ void imd_series_push(imd_series *s, double out);
 /* The record has ended: decide its last readings. */
 void imd_series_end(imd_series *s);
 /* 1 when the oldest reading not yet taken is final (all of them when the
- * record has ended: `end`). */
-int imd_series_ready(const imd_series *s, int end);
+ * record has ended: `end`).  (Inline, as the next one: called for every
+ * reading.) */
+static inline int imd_series_ready(const imd_series *s, int end)
+{
+    if (s->pushed == s->popped)
+        return 0;
+    return end || s->pushed - s->popped >= s->window;
+}
+
 /* Take it: its input (NAN when none, or outside its branch); returns 0, or 1
  * when the reading had an output but it lies outside the branch (flag R). */
-int imd_series_pop(imd_series *s, double *in);
+static inline int imd_series_pop(imd_series *s, double *in)
+{
+    size_t i = (size_t)(s->popped++ & (s->window - 1));
+    if (isnan(s->out[i])) {
+        *in = NAN;
+        return 0;
+    }
+    double r = s->r[i], f;
+    if (s->rule == IMD_DIRECTION_PREVIOUS) {
+        *in = r;
+        return isnan(r);
+    }
+    f = s->f[i];
+    /* (where the noise hides the loop, the mean of both branches where both
+     * hold the output; the branch found where only one does) */
+    int b = s->blind[i] && !isnan(r) && !isnan(f) ? -1 : s->branch[i];
+    *in = b == IMD_RISING ? r : b == IMD_FALLING ? f : isnan(r) || isnan(f) ? NAN : 0.5 * (r + f);
+    return isnan(*in);
+}
 
 #endif

@@ -11,6 +11,8 @@
 #include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
 
 #include "imd_synth.h"
 #include "imd_test.h"
@@ -167,24 +169,30 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
     for (int c = 0; c < NCH; c++)
         printf(" %s %.2f", chname[c], worst_vs_seed[c]);
     printf("\n");
-    /* the bounds: as measured (docs/calib.md), with a little room */
+    /* the bounds: as measured (docs/calib.md), with a little room; the goals'
+     * counts, the worst ratios over the floor of r and az and over the seed's
+     * rule of q and r, and the accelerometers' means fail on the rule as it
+     * was before the mean where the noise hides the loop and the least
+     * threshold by the loop (59 and 55 cases; r 3.91, az 5.83; q 0.68, r 1.00;
+     * 1.22 against 1.51) */
     if (!input_noise) {
-        CHECK(met[0] >= 59);
-        CHECK(met[1] >= 55);
-        static const double most[NCH] = {1.65, 2.25, 4.1, 2.1, 1.1, 6.1};
-        static const double most_vs_seed[NCH] = {1.0, 1.0, 1.0, 1.0, 1.08, 1.45};
+        CHECK(met[0] >= 63);
+        CHECK(met[1] >= 60);
+        static const double most[NCH] = {1.6, 2.2, 3.1, 2.05, 1.1, 2.4};
+        static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.08, 1.45};
         for (int c = 0; c < NCH; c++) {
             CHECK(worst[c] <= most[c]);
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
         }
     } else {
-        static const double most_vs_seed[NCH] = {1.0, 1.0, 1.02, 1.0, 1.15, 1.2};
+        static const double most_vs_seed[NCH] = {0.75, 1.0, 0.95, 1.0, 1.15, 1.2};
         for (int c = 0; c < NCH; c++)
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
     }
-    /* the gyros: the rule's whole purpose (measured 0.25 and 0.54 of the seed's) */
+    /* the gyros: the rule's whole purpose (measured 0.24 and 0.51 of the seed's);
+     * the accelerometers 0.74 and 0.83 (before, 0.81 and 0.91) */
     CHECK(sum_turns[0] < (input_noise ? 0.6 : 0.3) * sum_seed[0]);
-    CHECK(sum_turns[1] < sum_seed[1]);
+    CHECK(sum_turns[1] < (input_noise ? 0.88 : 0.78) * sum_seed[1]);
 }
 
 /* ---- the edge cases, on the shipped x gyro ---------------------------------------------- */
@@ -314,6 +322,48 @@ static void test_edges(const imd_curve *c)
     CHECK_INT(wrong, 0);
 }
 
+/* Where the noise hides the loop: the x gyro held at 50 deg/s, its branch
+ * switched at random reading by reading (the input's own noise, as in
+ * synth's model), and noise at the converter of twice the loop's width.  No
+ * rule can tell the branch there; the readings take the mean of both
+ * branches, unbiased, with less rms error than the seed's rule. */
+static void test_hidden(const imd_curve *c)
+{
+    static double out[N], in[N], seed[N];
+    static int outside[N];
+    double lo, hi;
+    imd_branch_output(&c->branch[IMD_RISING], 50, &lo);
+    imd_branch_output(&c->branch[IMD_FALLING], 50, &hi);
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 13);
+    for (int i = 0; i < N; i++) {
+        double o = gsl_rng_uniform(rng) < 0.5 ? lo : hi;
+        o += gsl_ran_gaussian(rng, 2 * fabs(hi - lo));
+        out[i] = round(o / 1.218) * 1.218;
+    }
+    gsl_rng_free(rng);
+    run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    run(c, IMD_DIRECTION_PREVIOUS, out, N, seed, outside);
+    int mean = 0;
+    double e_turns = 0, e_seed = 0, bias = 0;
+    for (int i = 0; i < N; i++) {
+        double a, b;
+        imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
+        imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
+        mean += in[i] == 0.5 * (a + b);
+        e_turns += (in[i] - 50) * (in[i] - 50);
+        e_seed += (seed[i] - 50) * (seed[i] - 50);
+        bias += in[i] - 50;
+    }
+    /* measured: 286 readings of 600 on the mean (the others where the zigzag's
+     * segments are too short or not judged hidden); rms 6.31 deg/s against the
+     * seed's rule's 7.12 (with the seed's rule's branch where hidden, as
+     * before: none on the mean, 6.80 deg/s); mean error 0.26 deg/s */
+    CHECK(mean >= 250);
+    CHECK(e_turns < 0.85 * e_seed);
+    CHECK(fabs(bias / N) < 0.4);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -335,6 +385,7 @@ int main(void)
     CHECK_NEAR(cfg.adc_noise_V[IMD_KIN_P], 0, 0);
 
     test_edges(&imd_calib_sensor(&set, "p")->curve);
+    test_hidden(&imd_calib_sensor(&set, "p")->curve);
     test_table(&set, &layout, &drop, 0);
     test_table(&set, &layout, &drop, 1);
     imd_calib_free(&set);
