@@ -382,6 +382,9 @@ enum {
  * sigma. */
 static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STEP_SIGMAS = 1,
                     TAU_STEPS_LEAST = 1.25;
+/* The placement's smoothness follows the swing where the inputs' third
+ * differences are more than SWING_NOISE times the noise's (place()). */
+static const double SWING_NOISE = 2;
 
 imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule rule,
                            size_t window, double step_out, imd_err *err)
@@ -526,19 +529,42 @@ static void noise_update(imd_series *s, double m)
  * may leave steps against the branch (the input falling on the rising
  * branch).  The cost of a candidate: the sum of squared third differences of
  * x(p) over the neighbourhood, plus 100 times the squared steps against the
- * branch beyond the noise.  With `none`, p = k + 1 (no turn) is a candidate. */
+ * branch beyond the noise.  With `none`, p = k + 1 (no turn) is a candidate.
+ *
+ * A third difference passes a swing of angular frequency w (radians a
+ * reading) as (2 sin(w/2))^3: little for a slow swing, but for one that turns
+ * every three readings (w near 1) as much as the swing itself, many times
+ * the loop's width, and the step of a wrong p is lost in it.  Where the
+ * swing shows in the third differences of m (their median over SWING_NOISE
+ * times what the noise alone gives), the difference is
+ * (1 - z^-1)(1 - 2 cos w z^-1 + z^-2), which passes no constant and no swing
+ * at w, with w = pi over the readings between turns (a half period):
+ * a = 1 + 2 cos w in place of 3, and the third difference itself as w goes
+ * to 0. */
 /* The cost terms that end at reading q of the neighbourhood: its step
- * against its branch beyond the noise (squared, 100 times), and the third
+ * against its branch beyond the noise (squared, 100 times), and the
  * difference ending there (squared). */
-static inline double place_term(const double *x, const double *sgn, int q, double tol)
+static inline double place_term(const double *x, const double *sgn, int q, double tol, double a)
 {
     double back = sgn[q] * (x[q - 1] - x[q]) - tol;
     double t = back > 0 ? 100 * back * back : 0;
     if (q >= 3) {
-        double d = x[q] - 3 * x[q - 1] + 3 * x[q - 2] - x[q - 3];
+        double d = x[q] - a * (x[q - 1] - x[q - 2]) - x[q - 3];
         t += d * d;
     }
     return t;
+}
+
+/* The difference's a (above): 3 but where the swing shows. */
+static double place_a(const imd_series *s)
+{
+    /* the median of |N(0, 20 sigma^2)|, sigma no less than the quantisation's
+     * (a step over root 12) */
+    double q = s->step_in / sqrt(12.0), sigma = s->sigma > q ? s->sigma : q;
+    if (s->gap <= 0 || s->spread[1] <= SWING_NOISE * 0.67449 * sqrt(20.0) * sigma)
+        return 3;
+    double w = s->gap > 1 ? M_PI / s->gap : M_PI;
+    return 1 + 2 * cos(w);
 }
 
 static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k, int none)
@@ -573,7 +599,7 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
      * the same to every candidate) */
     uint64_t a = lo > s->popped + PLACE_MARGIN ? lo - PLACE_MARGIN : s->popped;
     uint64_t z = hi + PLACE_MARGIN < k ? hi + PLACE_MARGIN : k;
-    double tol = 0.5 * s->step_in + STEP_SIGMAS * s->sigma;
+    double tol = 0.5 * s->step_in + STEP_SIGMAS * s->sigma, da = place_a(s);
     /* the neighbourhood's readings (both branches there), each with its value
      * for p = lo (the new branch from lo on) and, from lo on, the old one */
     double x[PLACE_MAX], old[PLACE_MAX], sgn[PLACE_MAX];
@@ -599,7 +625,7 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
     }
     double cost = 0, term[PLACE_MAX];
     for (int q = first_q ? first_q : n; q < n; q++)
-        cost += term[q] = place_term(x, sgn, q, tol);
+        cost += term[q] = place_term(x, sgn, q, tol, da);
     uint64_t best = j > hi ? hi : j;
     double best_cost = INFINITY;
     int u = 0;
@@ -619,7 +645,7 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
             x[u] = old[u];
             sgn[u] = -nsgn;
             for (int q = u > 0 ? u : 1; q < end; q++) {
-                double t = place_term(x, sgn, q, tol);
+                double t = place_term(x, sgn, q, tol, da);
                 cost += t - term[q];
                 term[q] = t;
             }
@@ -680,8 +706,12 @@ static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint6
         s->branch[slot(s, i)] = (signed char)!direction;
     for (uint64_t i = p; i <= k; i++)
         s->branch[slot(s, i)] = (signed char)direction;
-    if (s->turns)
+    if (s->turns) {
         judge_segment(s, s->seg_k, p);
+        /* (a running mean over the last five or so) */
+        double g = (double)(p - s->seg_k);
+        s->gap = s->gap > 0 ? 0.8 * s->gap + 0.2 * g : g;
+    }
     s->seg_k = p;
     /* the least loop width since the new segment began */
     s->seg_wmin = INFINITY;

@@ -120,6 +120,7 @@ typedef struct imd_series {
     int pending;          /* the direction of a turn found but not yet placed, or -1 */
     uint64_t pending_j;   /* the extreme of m it was found at */
     uint64_t turns;       /* turns placed */
+    double gap;           /* readings between turns placed, a running mean (0: none yet) */
     double step_in;       /* a converter step in the curve's input units */
     double mh[16];        /* the last values of m, for the differences */
     double spread[IMD_SERIES_ORDERS];  /* medians of |difference| of order 2 to 8 */

@@ -174,18 +174,21 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * rule of q and r, and the accelerometers' means fail on the rule as it
      * was before the mean where the noise hides the loop and the least
      * threshold by the loop (59 and 55 cases; r 3.91, az 5.83; q 0.68, r 1.00;
-     * 1.22 against 1.51) */
+     * 1.22 against 1.51); the counts, q's and az's worst over the floor and
+     * az's over the seed's rule (in both tables) on the placement's third
+     * differences before they followed a fast swing (63 and 60 cases; q 2.13,
+     * az 2.28; az 1.39 and 1.17 of the seed's rule's error) */
     if (!input_noise) {
-        CHECK(met[0] >= 63);
-        CHECK(met[1] >= 60);
-        static const double most[NCH] = {1.6, 2.2, 3.1, 2.05, 1.1, 2.4};
-        static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.08, 1.45};
+        CHECK(met[0] >= 64);
+        CHECK(met[1] >= 62);
+        static const double most[NCH] = {1.6, 1.55, 3.1, 2.05, 1.1, 1.9};
+        static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.08, 1.0};
         for (int c = 0; c < NCH; c++) {
             CHECK(worst[c] <= most[c]);
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
         }
     } else {
-        static const double most_vs_seed[NCH] = {0.75, 1.0, 0.95, 1.0, 1.15, 1.2};
+        static const double most_vs_seed[NCH] = {0.75, 1.0, 0.95, 1.0, 1.15, 1.0};
         for (int c = 0; c < NCH; c++)
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
     }
