@@ -41,15 +41,12 @@ static imd_status alloc(imd_flight *f, uint64_t n, imd_err *err)
     return IMD_OK;
 }
 
-/* The Pitot factors at t: F1 times F2's unity-ramp-constant gain (Fig. 3.52). */
+/* The Pitot factors at t: F1 times F2's unity-ramp-constant gain (Fig. 3.52), as kin
+ * applies them. */
 static double pitot_factor(const imd_kin_config *drop, double t)
 {
-    double F2 = 1;
-    if (t >= drop->F2_t1)
-        F2 = drop->F2;
-    else if (t > drop->F2_t0)
-        F2 = 1 + (drop->F2 - 1) * (t - drop->F2_t0) / (drop->F2_t1 - drop->F2_t0);
-    return drop->F1 * F2;
+    double slope;
+    return drop->F1 * imd_kin_F2(drop, t, &slope);
 }
 
 imd_status imd_flight_prescribed(imd_flight *f, const imd_motion *motion,

@@ -349,7 +349,7 @@ typedef struct run_ctx {
     imd_kin_signals *s;
 } run_ctx;
 
-static double F2_at(const imd_kin_config *c, double t, double *dF2)
+double imd_kin_F2(const imd_kin_config *c, double t, double *dF2)
 {
     *dF2 = 0;
     if (t <= c->F2_t0)
@@ -384,7 +384,7 @@ static void read_inputs(const run_ctx *x, double t, inputs *in)
     if (s->have_dp) {
         /* w_N = F1 F2(t) sqrt(2 dp / rho), dp in Pa (3.8.4); never the root of dp <= 0 */
         double dp = (value_at(s, IMD_KIN_DP, &w) + c->bias[IMD_KIN_DP]) * IMD_G_N;
-        double ddp = slope_at(s, IMD_KIN_DP, &w) * IMD_G_N, dF2, F2 = F2_at(c, t, &dF2);
+        double ddp = slope_at(s, IMD_KIN_DP, &w) * IMD_G_N, dF2, F2 = imd_kin_F2(c, t, &dF2);
         if (dp > 0) {
             double root = sqrt(2 * dp / c->rho);
             in->wN = c->F1 * F2 * root;

@@ -154,6 +154,10 @@ double imd_kin_grid_time(const imd_kin_grid *g, size_t k);
 imd_status imd_kin_ic_row(const imd_kin_config *cfg, const imd_kin_grid *g, size_t *k,
                           imd_err *err);
 
+/* F2's unity-ramp-constant gain at t (Fig. 3.52): 1 until the ramp starts, F2 after it
+ * ends, linear between; *dF2 its slope, 1/s. */
+double imd_kin_F2(const imd_kin_config *c, double t, double *dF2);
+
 /* Integrate (GSL odeiv2 msadams through the driver) over imd_kin_grid_make's
  * times, calling sink at every output step.  The driver may take at most
  * 1000 steps per input sample (and 2000 more) in one output step: a signal it
