@@ -73,13 +73,12 @@ static imd_status synth_value(imd_ini *ini, int key, const char *value, const do
         return imd_ini_fail(ini, "[synth] title: longer than %zu characters", sizeof c->title - 1);
     else if (key == Y_TITLE)
         snprintf(c->title, sizeof c->title, "%s", value);
-    else if (key == Y_MODEL && !value[0])
-        return imd_ini_bad(ini, "names no file");
-    else if (key == Y_MODEL && !(c->model_file = imd_ini_beside(ini->path, value)))
-        return imd_err_set(ini->err, IMD_ENOMEM, NULL, 0, "out of memory");
-    else if (key == Y_MODEL)
-        ;
-    else if (key >= Y_W0 && key < Y_MOTION)
+    else if (key == Y_MODEL) {
+        if (!value[0])
+            return imd_ini_bad(ini, "names no file");
+        if (!(c->model_file = imd_ini_beside(ini->path, value)))
+            return imd_err_set(ini->err, IMD_ENOMEM, NULL, 0, "out of memory");
+    } else if (key >= Y_W0 && key < Y_MOTION)
         c->w0[key - Y_W0] = v[0];
     else if ((key == Y_SEED || key == Y_FAULTS) && v[0] != floor(v[0]))
         return imd_ini_fail(ini, "[%s] %s: '%s' is not a whole number", ini->section, ini->name,

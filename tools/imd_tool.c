@@ -38,14 +38,13 @@ static int start(const imd_tool_doc *doc, int argc, char **argv, imd_args *args)
     }
     /* a picture's name goes to gnuplot, whose strings cannot hold a control character: such a
      * name is refused, not changed into another (imd_gnuplot_string) */
-    for (int i = 0; i < doc->nopts; i++)
-        if (strcmp(doc->opts[i].name, "plot") == 0 && imd_arg_given(doc, args, "plot"))
-            for (const char *c = imd_arg_str(doc, args, "plot"); *c; c++)
-                if ((unsigned char)*c < ' ' || *c == 0x7f) {
-                    fprintf(stderr, "%s: option '--plot': the name holds a control character "
-                                    "(try '%s --help')\n", doc->name, doc->name);
-                    return IMD_EXIT_USAGE;
-                }
+    if (imd_arg_given(doc, args, "plot")) /* 0 for a tool without --plot */
+        for (const char *c = imd_arg_str(doc, args, "plot"); *c; c++)
+            if ((unsigned char)*c < ' ' || *c == 0x7f) {
+                fprintf(stderr, "%s: option '--plot': the name holds a control character "
+                                "(try '%s --help')\n", doc->name, doc->name);
+                return IMD_EXIT_USAGE;
+            }
     int most = doc->operands > 1 ? doc->operands : doc->operand ? 1 : 0;
     if (args->noperands > most) {
         if (most)
