@@ -585,7 +585,7 @@ imd_status imd_kin_ic_row(const imd_kin_config *c, const imd_kin_grid *g, size_t
 }
 
 /* The work the driver may do between t and target: 1000 steps per input sample in the span
- * and 2000 more (the demo drop takes at most 150 in an output step, most in the first). */
+ * and 2000 more (the demo drop takes 2 a sample with rk8pd, 18 with msadams). */
 static unsigned long bound_work(gsl_odeiv2_driver *d, const imd_kin_signals *sig, double t,
                                 double target)
 {
@@ -593,6 +593,26 @@ static unsigned long bound_work(gsl_odeiv2_driver *d, const imd_kin_signals *sig
     unsigned long nmax = (unsigned long)(1000 * (2 + ceil((target - t) / dt)));
     gsl_odeiv2_driver_set_nmax(d, nmax);
     return nmax;
+}
+
+/* The first time after t, and not after target, where a step must end: the next sample,
+ * where two of the inputs' cubics join with a jump in their second derivative, or where
+ * F2's ramp bends or the substitution ends.  A one-step method that stops there meets
+ * only smooth inputs; across a join it would take small steps to find it. */
+static double next_join(const run_ctx *x, double t, double target)
+{
+    const imd_kin_signals *s = x->s;
+    const imd_kin_config *c = x->c;
+    double next = target;
+    if (t < s->t[0])
+        next = fmin(next, s->t[0]);
+    else if (t < s->t[s->n - 1])
+        next = fmin(next, s->t[spot_of(s, t).i + 1]);
+    const double bends[] = {c->F2_t0, c->F2_t1, c->t_sub};
+    for (size_t i = 0; i < sizeof bends / sizeof bends[0]; i++)
+        if (bends[i] > t && bends[i] < next)
+            next = bends[i];
+    return next;
 }
 
 imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_sink sink,
@@ -607,8 +627,10 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
     int want_ic = imd_kin_ic_row(c, &g, &k_ic, NULL) == IMD_OK;
     run_ctx x = {c, sig};
     gsl_odeiv2_system sys = {rhs, NULL, 9, &x};
-    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_msadams,
-                                                         c->step / 10, 1e-10, 1e-10);
+    const gsl_odeiv2_step_type *stepper[] = {gsl_odeiv2_step_rk8pd, gsl_odeiv2_step_msadams};
+    double tol = c->tolerance > 0 ? c->tolerance : 1e-10;
+    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, stepper[c->integrator],
+                                                         c->step / 10, tol, tol);
     if (!d)
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     double t0 = g.t0;
@@ -627,20 +649,21 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
         double target = imd_kin_grid_time(&g, k);
         if (target > t) {
             int rc = GSL_SUCCESS;
-            if (c->t_sub > t && c->t_sub <= target) {
-                /* the substitution ends inside this step: stop there, so that the
-                 * integration goes on from w_N at t_sub itself */
-                nmax = bound_work(d, sig, t, c->t_sub);
-                rc = gsl_odeiv2_driver_apply(d, &t, c->t_sub, y);
-                read_inputs(&x, t, &in);
-                if (rc == GSL_SUCCESS && in.have_wN) {
-                    y[5] = in.wN;
-                    gsl_odeiv2_driver_reset(d);
+            double to = t;
+            while (rc == GSL_SUCCESS && t < target) {
+                to = next_join(&x, t, target);
+                nmax = bound_work(d, sig, t, to);
+                rc = gsl_odeiv2_driver_apply(d, &t, to, y);
+                res->steps += d->n;
+                if (rc == GSL_SUCCESS && t == c->t_sub) {
+                    /* the substitution ends here: the integration goes on from w_N at
+                     * t_sub itself */
+                    read_inputs(&x, t, &in);
+                    if (in.have_wN) {
+                        y[5] = in.wN;
+                        gsl_odeiv2_driver_reset(d);
+                    }
                 }
-            }
-            if (rc == GSL_SUCCESS && t < target) {
-                nmax = bound_work(d, sig, t, target);
-                rc = gsl_odeiv2_driver_apply(d, &t, target, y);
             }
             if (rc == GSL_SUCCESS && substituting(c, t)) {
                 /* w_O is w_N here: the state takes it at every output step, so
@@ -661,7 +684,7 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
                                      "the integration cannot follow the signals at t = %g s: "
                                      "more than %lu steps before t = %g s (a sample far out of "
                                      "its range?)",
-                                     t, nmax, target);
+                                     t, nmax, to);
                 break;
             }
             if (rc != GSL_SUCCESS) {

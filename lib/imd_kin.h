@@ -30,6 +30,13 @@ extern const char *const imd_kin_channel[IMD_KIN_NCH];
 #define IMD_KIN_LENGTH_MAX 1000     /* m: points on the axis, lever arms */
 #define IMD_KIN_THETA_MAX_DEG 89.5  /* theta0: kin stops within 0.5 deg of +-90 (Eqn 2.21) */
 
+/* GSL odeiv2 steppers for the kinematics, in the order of their names "rk8pd msadams":
+ * Prince-Dormand 8(9), a one-step method that starts afresh at each sample, where the
+ * inputs' cubics meet with a jump in their second derivative; and variable-order Adams,
+ * the seed's kind, whose history carries every such jump (docs/kin.md measures both). */
+typedef enum imd_kin_integrator { IMD_KIN_RK8PD, IMD_KIN_MSADAMS } imd_kin_integrator;
+#define IMD_KIN_INTEGRATORS "rk8pd msadams"
+
 /* A drop's reduction configuration (drops/NAME.ini; format in docs/kin.md). */
 typedef struct imd_kin_config {
     char name[96];
@@ -50,6 +57,8 @@ typedef struct imd_kin_config {
     double t_touchdown;          /* s: the record ends at touchdown (Table 3.3); 0: not given */
     double release_altitude;     /* m: [drop] release_altitude_ft, an upper bound of the
                                   * distance fallen (Sec. 3.8.7); 0: not given */
+    imd_kin_integrator integrator; /* IMD_KIN_RK8PD unless asked (docs/kin.md) */
+    double tolerance;            /* the integrator's absolute and relative; 0: 1e-10 */
 } imd_kin_config;
 
 imd_status imd_kin_config_read(imd_kin_config *c, const char *path, imd_err *err);
@@ -126,6 +135,7 @@ typedef struct imd_kin_result {
     long no_airspeed;    /* rows where w_N was wanted but dp <= 0 */
     imd_kin_state ic;    /* the state at cfg->t_ic (if reached) */
     int have_ic;
+    unsigned long steps; /* the integrator's steps (accepted: GSL's driver counts those) */
 } imd_kin_result;
 
 /* The output times t_k = t0 + k step, k = 0 .. n - 1, from the first sample
@@ -158,11 +168,13 @@ imd_status imd_kin_ic_row(const imd_kin_config *cfg, const imd_kin_grid *g, size
  * ends, linear between; *dF2 its slope, 1/s. */
 double imd_kin_F2(const imd_kin_config *c, double t, double *dF2);
 
-/* Integrate (GSL odeiv2 msadams through the driver) over imd_kin_grid_make's
- * times, calling sink at every output step.  The driver may take at most
- * 1000 steps per input sample (and 2000 more) in one output step: a signal it
- * cannot follow (one sample of 1e8 rad/s) stops it with IMD_EINPUT and the
- * time, instead of running for minutes. */
+/* Integrate (GSL odeiv2's driver, cfg->integrator, cfg->tolerance) over
+ * imd_kin_grid_make's times, calling sink at every output step.  The driver stops
+ * at every sample time (and at the ends of F2's ramp and of the substitution),
+ * where the inputs' cubics join, so that no step straddles a join.  It may take
+ * at most 1000 steps per input sample (and 2000 more) in one output step: a
+ * signal it cannot follow (one sample of 1e8 rad/s) stops it with IMD_EINPUT and
+ * the time, instead of running for minutes. */
 imd_status imd_kin_run(const imd_kin_config *cfg, imd_kin_signals *sig, imd_kin_sink sink,
                        void *user, imd_kin_result *res, imd_err *err);
 

@@ -125,6 +125,67 @@ static void test_swinging_descent(void)
     CHECK(e.position < 0.5);
 }
 
+/* Both integrators against a run a thousand times tighter, on the swinging drop sampled at
+ * 10 Hz, output at the samples and (0.25 s) between them: the inputs' cubics join at
+ * every sample, which rk8pd must meet at the end of a step, not inside one. */
+static void test_integrators(void)
+{
+    imd_motion m = {0.02, 0.17, 0.2, 0.3, -0.03, 0.10, 0.21, 1.1, 0.05, 4.0, 0.6, 0.4, 6.0, 2.0};
+    const double pos[3][3] = {{0.05, 0.01, -0.02}, {-0.01, 0.04, 0.02}, {0.01, -0.01, 0.03}};
+    const double steps_s[] = {0.1, 0.25};
+    for (int k = 0; k < 2; k++) {
+        imd_kin_config c = config_for(&m, pos);
+        c.step = steps_s[k];
+        c.t_sub = 3; /* the Pitot's substitution, with its ends and resets, as in a drop */
+        enum { N = 405 };
+        double t[N], *x[IMD_KIN_NCH];
+        for (int j = 0; j < IMD_KIN_NCH; j++)
+            x[j] = malloc(N * sizeof **x);
+        for (int i = 0; i < N; i++) {
+            double s[7];
+            t[i] = i / 10.0;
+            imd_motion_sensors(&m, t[i], pos, c.g, c.F1 * c.F2, c.rho, s);
+            for (int j = 0; j < IMD_KIN_NCH; j++)
+                x[j][i] = s[j];
+        }
+        imd_kin_signals sig;
+        CHECK_INT(imd_kin_signals_init(&sig, N, t, x, NULL), IMD_OK);
+        static rows tight, got[2];
+        imd_kin_result res, rt;
+        c.tolerance = 1e-13;
+        tight.n = 0;
+        CHECK_INT(imd_kin_run(&c, &sig, keep, &tight, &rt, NULL), IMD_OK);
+        c.tolerance = 0;
+        const char *name[] = {"rk8pd", "msadams"};
+        double worst[2][2] = {{0, 0}, {0, 0}};
+        for (int a = 0; a < 2; a++) {
+            c.integrator = (imd_kin_integrator)a;
+            got[a].n = 0;
+            CHECK_INT(imd_kin_run(&c, &sig, keep, &got[a], &res, NULL), IMD_OK);
+            CHECK_INT(got[a].n, tight.n);
+            for (int i = 0; i < got[a].n && i < tight.n; i++) {
+                const imd_kin_state *g = &got[a].s[i], *r = &tight.s[i];
+                double e[3] = {g->phi - r->phi, g->theta - r->theta, g->psi - r->psi};
+                double p[3] = {g->X - r->X, g->Y - r->Y, g->Z - r->Z};
+                for (int j = 0; j < 3; j++) {
+                    worst[a][0] = fmax(worst[a][0], fabs(e[j]) * 180 / M_PI);
+                    worst[a][1] = fmax(worst[a][1], fabs(p[j]));
+                }
+            }
+            printf("%-7s output every %.2f s: %5lu steps for %d samples; against 1e-13 (%lu "
+                   "steps): %.2g deg, %.2g m\n", name[a], c.step, res.steps, N, rt.steps,
+                   worst[a][0], worst[a][1]);
+            if (a == IMD_KIN_RK8PD) /* a step or two from one sample to the next */
+                CHECK(res.steps < 2 * N);
+        }
+        CHECK(worst[IMD_KIN_RK8PD][0] < 1e-9 && worst[IMD_KIN_RK8PD][1] < 1e-8);
+        CHECK(worst[IMD_KIN_MSADAMS][0] < 1e-4 && worst[IMD_KIN_MSADAMS][1] < 1e-3);
+        imd_kin_signals_free(&sig);
+        for (int j = 0; j < IMD_KIN_NCH; j++)
+            free(x[j]);
+    }
+}
+
 static void test_at_rest(void)
 {
     imd_motion m = {0};
@@ -533,5 +594,6 @@ int main(void)
     test_lever_arms();
     test_pitot_substitution();
     test_theta_ninety();
+    test_integrators();
     return TEST_REPORT();
 }

@@ -16,6 +16,9 @@ static const imd_opt options[] = {
     {"ic", 0, "FILE", NULL, "write the simulator's initial conditions to FILE"},
     {"ic-time", 0, "S", NULL, "time of the initial conditions, instead of the configuration's"},
     {"no-bias", 0, NULL, NULL, "leave out the configuration's bias corrections (applied upstream)"},
+    {"integrator", 0, "NAME", "rk8pd",
+     "rk8pd (Prince-Dormand 8(9), from sample to sample) or msadams (variable-order Adams, the "
+     "seed's kind): GSL odeiv2 steppers, tolerances 1e-10"},
     {"plot", 'p', "PREFIX", NULL,
      "draw PREFIX.angles.svg, PREFIX.speeds.svg and PREFIX.trajectory.svg with gnuplot"},
     {"quiet", 'q', NULL, NULL, "no summary on standard error"},
@@ -33,7 +36,8 @@ static const imd_tool_doc doc = {
         "from the initial angles of the drop configuration, the body-axis velocity of the IMU's "
         "virtual origin O by Eqn C2.7 with each accelerometer's lever arm, gravity by C2.6 and "
         "the pendulum initial velocity of C2.8, and the trajectory of a reference point P by "
-        "C2.9-C2.10, all with one Adams integrator (GSL odeiv2 msadams) with error control.\n\n"
+        "C2.9-C2.10, all with one integrator with error control (GSL odeiv2's rk8pd, stopping at "
+        "every sample, where the interpolated inputs join; or msadams).\n\n"
         "The Pitot airspeed at the nose, w_N = F1 F2(t) sqrt(2 dp / rho) (Sec. 3.8.4), replaces "
         "w_O until the configuration's substitution time (C2.4), or always. A dp that is not "
         "positive gives no airspeed: never the root of a negative number.\n\n"
@@ -141,6 +145,10 @@ int main(int argc, char **argv)
         imd_arg_double(&doc, &args, "ic-time", -IMD_KIN_TIME_MAX, IMD_KIN_TIME_MAX, &cfg.t_ic,
                        &err))
         goto fail;
+    int integrator; /* in the order of imd_kin_integrator */
+    if (imd_arg_choice(&doc, &args, "integrator", IMD_KIN_INTEGRATORS, &integrator, &err))
+        goto fail;
+    cfg.integrator = (imd_kin_integrator)integrator;
     int no_bias = imd_arg_given(&doc, &args, "no-bias");
     if (no_bias)
         memset(cfg.bias, 0, sizeof cfg.bias);
@@ -230,8 +238,9 @@ int main(int argc, char **argv)
             goto fail;
     }
     if (!imd_arg_given(&doc, &args, "quiet")) {
-        fprintf(stderr, "kin: %s: %zu samples at %g Hz, output to t = %g s\n", table.in.name,
-                sig.n, rate, res.t_end);
+        fprintf(stderr, "kin: %s: %zu samples at %g Hz, output to t = %g s (%lu steps of %s)\n",
+                table.in.name, sig.n, rate, res.t_end, res.steps,
+                cfg.integrator == IMD_KIN_MSADAMS ? "msadams" : "rk8pd");
         if (sig.n < table.nrows)
             fprintf(stderr, "kin: touchdown at %g s: the %zu samples after it left out\n",
                     cfg.t_touchdown, table.nrows - sig.n);
