@@ -17,14 +17,21 @@ imd_status imd_fft_init(imd_fft *f, size_t n, unsigned flags, imd_err *err)
     if (n < 2)
         return imd_err_set(err, IMD_EINPUT, NULL, 0, "a record of %zu samples has no spectrum", n);
     f->n = n;
+    int halfcomplex = n <= IMD_FFT_HALFCOMPLEX_MAX && (flags & FFTW_ESTIMATE);
     f->x = fftw_malloc(n * sizeof *f->x);
     f->X = fftw_malloc((n / 2 + 1) * sizeof *f->X);
-    if (!f->x || !f->X) {
+    f->hc = halfcomplex ? fftw_malloc(n * sizeof *f->hc) : NULL;
+    if (!f->x || !f->X || (halfcomplex && !f->hc)) {
         imd_fft_free(f);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory for %zu samples", n);
     }
-    f->forward = fftw_plan_dft_r2c_1d((int)n, f->x, f->X, flags);
-    f->backward = fftw_plan_dft_c2r_1d((int)n, f->X, f->x, flags);
+    if (halfcomplex) {
+        f->forward = fftw_plan_r2r_1d((int)n, f->x, f->hc, FFTW_R2HC, flags);
+        f->backward = fftw_plan_r2r_1d((int)n, f->hc, f->x, FFTW_HC2R, flags);
+    } else {
+        f->forward = fftw_plan_dft_r2c_1d((int)n, f->x, f->X, flags);
+        f->backward = fftw_plan_dft_c2r_1d((int)n, f->X, f->x, flags);
+    }
     if (!f->forward || !f->backward) {
         imd_fft_free(f);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "FFTW made no plan for %zu samples", n);
@@ -40,7 +47,36 @@ void imd_fft_free(imd_fft *f)
         fftw_destroy_plan(f->backward);
     fftw_free(f->x);
     fftw_free(f->X);
+    fftw_free(f->hc);
     memset(f, 0, sizeof *f);
+}
+
+/* X = the DFT of x */
+static void fft_forward(imd_fft *f)
+{
+    fftw_execute(f->forward);
+    if (!f->hc)
+        return;
+    size_t n = f->n;
+    f->X[0][0] = f->hc[0], f->X[0][1] = 0;
+    for (size_t k = 1; k < (n + 1) / 2; k++)
+        f->X[k][0] = f->hc[k], f->X[k][1] = f->hc[n - k];
+    if (n % 2 == 0)
+        f->X[n / 2][0] = f->hc[n / 2], f->X[n / 2][1] = 0;
+}
+
+/* x = n times the inverse DFT of X (FFTW's inverse is unnormalised) */
+static void fft_backward(imd_fft *f)
+{
+    if (f->hc) {
+        size_t n = f->n;
+        f->hc[0] = f->X[0][0];
+        for (size_t k = 1; k < (n + 1) / 2; k++)
+            f->hc[k] = f->X[k][0], f->hc[n - k] = f->X[k][1];
+        if (n % 2 == 0)
+            f->hc[n / 2] = f->X[n / 2][0];
+    }
+    fftw_execute(f->backward);
 }
 
 imd_status imd_wisdom_load(const char *path, imd_err *err)
@@ -130,7 +166,7 @@ void imd_spectrum_compute(imd_fft *f, const double *x, double fs, imd_window win
         sum_w += w;
         sum_w2 += w * w;
     }
-    fftw_execute(f->forward);
+    fft_forward(f);
     double gain = sum_w / (double)n;   /* coherent gain: amplitudes */
     double power = sum_w2 / (double)n; /* mean square: the PSD */
     s->fs = fs;
@@ -156,7 +192,7 @@ void imd_lowpass(imd_fft *f, double *x, double fs, double cutoff, double taper)
 {
     size_t n = f->n;
     memcpy(f->x, x, n * sizeof *x);
-    fftw_execute(f->forward);
+    fft_forward(f);
     for (size_t k = 0; k < n / 2 + 1; k++) {
         double fk = (double)k * fs / (double)n, g = 1;
         if (fk >= cutoff)
@@ -166,7 +202,7 @@ void imd_lowpass(imd_fft *f, double *x, double fs, double cutoff, double taper)
         f->X[k][0] *= g;
         f->X[k][1] *= g;
     }
-    fftw_execute(f->backward); /* FFTW's inverse is unnormalised */
+    fft_backward(f);
     for (size_t i = 0; i < n; i++)
         x[i] = f->x[i] / (double)n;
 }

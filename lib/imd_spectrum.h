@@ -23,11 +23,18 @@
 typedef enum imd_window { IMD_WINDOW_UNIFORM, IMD_WINDOW_HANN } imd_window;
 extern const char imd_window_words[]; /* "uniform hann" */
 
-/* One FFTW plan pair per record length, made once and reused. */
+/* One FFTW plan pair per record length, made once and reused: r2c and c2r, or
+ * for records of IMD_FFT_HALFCOMPLEX_MAX samples or fewer planned by FFTW_ESTIMATE
+ * the halfcomplex r2hc and hc2r, whose planner does a sixth of the work (a record
+ * of 408 samples: 2 M instructions against 12 M) while above about 2^17 samples
+ * their transforms run slower (docs/performance.md).  Either way the spectrum is
+ * in X, k = 0 .. n/2. */
+#define IMD_FFT_HALFCOMPLEX_MAX 65536
 typedef struct imd_fft {
     size_t n;
     double *x;
     fftw_complex *X;
+    double *hc; /* the halfcomplex spectrum, r_0 .. r_n/2, i_(n+1)/2-1 .. i_1; NULL: r2c */
     fftw_plan forward, backward;
 } imd_fft;
 
