@@ -135,6 +135,45 @@ static void test_lowpass(void)
     imd_fft_free(&fft);
 }
 
+/* Both of imd_fft's layouts (halfcomplex up to IMD_FFT_HALFCOMPLEX_MAX samples, r2c
+ * above) give the same known answers: on-bin tones' amplitudes and phases, and the
+ * low-pass that keeps one and removes the other; odd and even lengths. */
+static void test_layouts(void)
+{
+    const size_t sizes[] = {401, 400, IMD_FFT_HALFCOMPLEX_MAX, IMD_FFT_HALFCOMPLEX_MAX + 1,
+                            IMD_FFT_HALFCOMPLEX_MAX + 4};
+    for (size_t z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        size_t n = sizes[z];
+        double fs = 10, *x = malloc(n * sizeof *x), *want = malloc(n * sizeof *want);
+        size_t k1 = n / 20, k2 = n / 3; /* on bin: 0.5 Hz and 3.3 Hz near */
+        for (size_t i = 0; i < n; i++) {
+            double a = 2 * M_PI * (double)i / (double)n;
+            want[i] = 0.7 + 2 * cos((double)k1 * a + 0.3);
+            x[i] = want[i] + 0.4 * sin((double)k2 * a);
+        }
+        imd_fft fft;
+        imd_spectrum s;
+        CHECK_INT(imd_fft_init(&fft, n, FFTW_ESTIMATE, NULL), IMD_OK);
+        CHECK_INT(fft.hc != NULL, n <= IMD_FFT_HALFCOMPLEX_MAX);
+        CHECK_INT(imd_spectrum_alloc(&s, n, NULL), IMD_OK);
+        imd_spectrum_compute(&fft, x, fs, IMD_WINDOW_UNIFORM, &s);
+        CHECK_NEAR(s.A[0], 0.7, 1e-12);
+        CHECK_NEAR(s.A[k1], 2 * cos(0.3), 1e-11);
+        CHECK_NEAR(s.B[k1], -2 * sin(0.3), 1e-11);
+        CHECK_NEAR(s.A[k2], 0, 1e-11);
+        CHECK_NEAR(s.B[k2], 0.4, 1e-11);
+        imd_lowpass(&fft, x, fs, (double)(k1 + k2) / 2 * s.df, 0);
+        double worst = 0;
+        for (size_t i = 0; i < n; i++)
+            worst = fmax(worst, fabs(x[i] - want[i]));
+        CHECK(worst < 1e-11);
+        imd_spectrum_free(&s);
+        imd_fft_free(&fft);
+        free(x);
+        free(want);
+    }
+}
+
 /* Edge effects: the truncated series treats the window as one period, so a
  * record whose ends differ rings at both ends; inside it the filter is good.
  * A raised-cosine taper lowers the ripple inside. Measured, printed, asserted. */
@@ -172,6 +211,7 @@ int main(void)
     test_dft_reference();
     test_tones();
     test_lowpass();
+    test_layouts();
     fftw_cleanup();
     return TEST_REPORT();
 }
