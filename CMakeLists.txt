@@ -58,9 +58,10 @@ find_path(CSV_INCLUDE_DIR csv.h REQUIRED)
 find_library(CSV_LIBRARY csv REQUIRED)
 # Each tool is a process, and a chain of four starts four: loading GSL and FFTW as shared
 # objects (their relocations, the pages they touch) is 1-2 ms of each start on a virtual
-# machine, where a page fault costs 20 us (docs/performance.md). Debian's -dev packages ship
-# the archives too.
-option(IMD_STATIC_LIBS "Link libcsv, inih, GSL and FFTW from their static archives (faster start-up)" OFF)
+# machine, where a page fault costs 12-20 us, a third of a drop's run of decode
+# (docs/performance.md). Debian's -dev packages ship the archives too; OFF links the shared
+# objects (a security update of GSL or FFTW then needs no rebuild).
+option(IMD_STATIC_LIBS "Link libcsv, inih, GSL and FFTW from their static archives (faster start-up)" ON)
 if(IMD_STATIC_LIBS)
   set(IMD_DEP_LIBS)
   foreach(lib csv inih gsl gslcblas fftw3)

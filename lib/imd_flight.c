@@ -29,9 +29,12 @@ static imd_status alloc(imd_flight *f, uint64_t n, imd_err *err)
     f->n = n;
     size_t bytes = (n ? n : 1) * sizeof(double);
     int bad = !(f->t = malloc(bytes));
-    for (int i = 0; i < 3; i++)
-        bad |= !(f->euler[i] = malloc(bytes)) | !(f->rate[i] = malloc(bytes)) |
-               !(f->vel[i] = malloc(bytes)) | !(f->pos[i] = malloc(bytes));
+    for (int i = 0; i < 3; i++) {
+        bad |= !(f->euler[i] = malloc(bytes));
+        bad |= !(f->rate[i] = malloc(bytes));
+        bad |= !(f->vel[i] = malloc(bytes));
+        bad |= !(f->pos[i] = malloc(bytes));
+    }
     for (int k = 0; k < IMD_KIN_NCH; k++)
         bad |= !(f->input[k] = malloc(bytes));
     if (bad) {
