@@ -482,13 +482,16 @@ done:
 }
 
 /* A row waiting for its curve channels' branches (the turning-point rule
- * decides a reading a window of readings later). */
+ * decides a reading a window of readings later).  A drop's every row waits, and
+ * each slot's first touch is a page fault's share: the slot is small, its flags
+ * (516 bytes) held apart and only for a row that has some, its values only for
+ * the stream's channels. */
 typedef struct row_slot {
-    char *text;      /* the cells passed through, each with its NUL */
+    char *text;         /* the cells passed through, each with its NUL */
     size_t cap;
-    imd_flagset flags;
+    imd_flagset *flags; /* NULL or n = 0: none */
     signed char state[IMD_MAX_CHANNELS]; /* 0 a reading, 1 missing, 2 saturated */
-    double v[IMD_MAX_CHANNELS], v2[IMD_MAX_CHANNELS]; /* channels without a curve */
+    double v[];         /* channels without a curve: v[c], and v[nch + c] the second column */
 } row_slot;
 
 enum { ROW_READING = 0, ROW_MISSING, ROW_SATURATED };
@@ -499,19 +502,27 @@ typedef struct calib_run {
     imd_sensor *sensor[IMD_MAX_CHANNELS];
     imd_series series[IMD_MAX_CHANNELS];
     int nseries;
-    row_slot *slot;
-    size_t nslot;
+    char *slots;        /* nslot slots of slot_size bytes */
+    size_t nslot, slot_size;
     uint64_t rows_in, rows_out;
     size_t npass;
     imd_out *out;
     imd_calib_stats *stats;
 } calib_run;
 
+static row_slot *slot_at(const calib_run *r, uint64_t row)
+{
+    return (row_slot *)(r->slots + (size_t)(row % r->nslot) * r->slot_size);
+}
+
 /* Write the oldest waiting row: its cells passed through, every channel's
  * value(s), and the flags with calib's X and R. */
 static void write_row(calib_run *r)
 {
-    row_slot *w = &r->slot[r->rows_out++ % r->nslot];
+    row_slot *w = slot_at(r, r->rows_out++);
+    imd_flagset flags = {0};
+    if (w->flags)
+        flags = *w->flags;
     const char *t = w->text ? w->text : ""; /* (no text: no cells to pass) */
     for (size_t i = 0; i < r->npass; i++) {
         imd_out_text(r->out, t);
@@ -519,7 +530,7 @@ static void write_row(calib_run *r)
     }
     for (int c = 0; c < r->map->n; c++) {
         const imd_sensor *sen = r->sensor[c];
-        double v = w->v[c], v2 = w->v2[c];
+        double v = w->v[c], v2 = w->v[r->map->n + c];
         if (!sen) { /* (not so: imd_calib_stream found every channel's sensor first) */
             imd_out_missing(r->out);
             continue;
@@ -531,7 +542,7 @@ static void write_row(calib_run *r)
             if (w->state[c] == ROW_READING) {
                 if (outside) {
                     r->stats->range[c]++;
-                    imd_flags_add(&w->flags, r->map->name[c], 'R');
+                    imd_flags_add(&flags, r->map->name[c], 'R');
                 } else {
                     r->stats->converted[c]++;
                     sensor_value(sen, NAN, in, &v, &v2);
@@ -543,7 +554,7 @@ static void write_row(calib_run *r)
             imd_out_double(r->out, v2);
     }
     char cell[IMD_MAX_CHANNELS * (2 * IMD_NAME_MAX + 2) + 1];
-    imd_flags_write(&w->flags, (char(*)[IMD_NAME_MAX])r->map->name, r->map->n, cell, sizeof cell);
+    imd_flags_write(&flags, (char(*)[IMD_NAME_MAX])r->map->name, r->map->n, cell, sizeof cell);
     if (strpbrk(cell, "MSXR"))
         r->stats->flagged_rows++;
     if (cell[0])
@@ -574,9 +585,11 @@ static void run_free(calib_run *r)
         imd_series_free(&r->series[c]);
     /* only the slots rows went through: the others were never touched, and reading
      * them would fault in pages the size of the window (a third of a drop's run) */
-    for (size_t i = 0; r->slot && i < r->nslot && i <= r->rows_in; i++)
-        free(r->slot[i].text);
-    free(r->slot);
+    for (uint64_t i = 0; r->slots && i < r->nslot && i <= r->rows_in; i++) {
+        free(slot_at(r, i)->text);
+        free(slot_at(r, i)->flags);
+    }
+    free(r->slots);
 }
 
 imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_in *in,
@@ -617,12 +630,13 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
     }
     r.nseries = nch;
     r.nslot = window;
-    r.slot = calloc(r.nslot, sizeof *r.slot);
+    r.slot_size = sizeof(row_slot) + 2 * (size_t)nch * sizeof(double);
+    r.slots = calloc(r.nslot, r.slot_size);
     /* the header: the columns passed through, then the physical ones, then flags */
     int flags_col = imd_in_col(in, "flags");
     pass = calloc(ncols + 1, sizeof *pass);
     names = calloc(ncols + 2 * (size_t)nch + 1, sizeof *names);
-    if (!r.slot || !pass || !names) {
+    if (!r.slots || !pass || !names) {
         st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         goto done;
     }
@@ -662,8 +676,9 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             st = err->status;
             goto done;
         }
-        row_slot *w = &r.slot[r.rows_in % r.nslot];
-        if ((st = read_flags(in, flags_col, map, &w->flags, err)) != IMD_OK)
+        row_slot *w = slot_at(&r, r.rows_in);
+        imd_flagset flags;
+        if ((st = read_flags(in, flags_col, map, &flags, err)) != IMD_OK)
             goto done;
         /* the cells passed through, copied: the row waits */
         size_t need = 1;
@@ -687,7 +702,8 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             int code, got = imd_code_cell(in, map->col[c], &code, err);
             const imd_sensor *sen = r.sensor[c];
             double out_curve = NAN;
-            w->v[c] = w->v2[c] = NAN;
+            double *v2 = &w->v[nch + c];
+            w->v[c] = *v2 = NAN;
             if (got < 0) {
                 st = err->status;
                 goto done;
@@ -696,25 +712,31 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
                 /* an empty cell is a missing reading, flagged as one if decode did not */
                 w->state[c] = ROW_MISSING;
                 stats->missing[c]++;
-                if (!has_flag(&w->flags, map->name[c], 'M'))
-                    imd_flags_add(&w->flags, map->name[c], 'M');
+                if (!has_flag(&flags, map->name[c], 'M'))
+                    imd_flags_add(&flags, map->name[c], 'M');
             } else if (saturated(code)) {
                 w->state[c] = ROW_SATURATED;
                 stats->saturated[c]++;
-                imd_flags_add(&w->flags, map->name[c], 'X');
+                imd_flags_add(&flags, map->name[c], 'X');
             } else {
                 w->state[c] = ROW_READING;
                 double volts = imd_calib_volts(set, map->mux[c], code);
                 if (sen->kind == IMD_SENSOR_CURVE) {
                     out_curve = volts * sen->curve_per_volt;
                 } else {
-                    sensor_value(sen, volts, NAN, &w->v[c], &w->v2[c]);
+                    sensor_value(sen, volts, NAN, &w->v[c], v2);
                     stats->converted[c]++;
                 }
             }
             if (sen->kind == IMD_SENSOR_CURVE)
                 imd_series_push(&r.series[c], out_curve);
         }
+        if (flags.n && !w->flags && !(w->flags = malloc(sizeof *w->flags))) {
+            st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+            goto done;
+        }
+        if (w->flags)
+            *w->flags = flags; /* (n = 0 where this row has none) */
         r.rows_in++;
         write_ready(&r, 0);
     }
