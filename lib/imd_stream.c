@@ -459,6 +459,37 @@ static int next_line(imd_in *in, imd_err *err)
     return 1;
 }
 
+/* The cells of a row's first line when it holds no quote, and no CR but at its end: cut at
+ * the commas, spaces and tabs about each cell left out, as libcsv does (the differential
+ * check in test_stream holds them to its cells).  Nearly every row of a stream is such a
+ * line, and libcsv took 50 instructions a byte over them; it reads the others.  1: the row
+ * is done; 0: not such a line. */
+static int split_plain(reader *r, const char *line, size_t n)
+{
+    size_t end = n;
+    if (end && line[end - 1] == '\n')
+        end--;
+    while (end && line[end - 1] == '\r')
+        end--;
+    if (memchr(line, '"', end) || memchr(line, '\r', end))
+        return 0;
+    const char *p = line, *stop = line + end;
+    for (;;) {
+        const char *comma = memchr(p, ',', (size_t)(stop - p));
+        const char *a = p, *b = comma ? comma : stop;
+        while (a < b && (*a == ' ' || *a == '\t'))
+            a++;
+        while (b > a && (b[-1] == ' ' || b[-1] == '\t'))
+            b--;
+        on_cell((void *)a, (size_t)(b - a), r);
+        if (!comma)
+            break;
+        p = comma + 1;
+    }
+    r->row_done = 1;
+    return 1;
+}
+
 /* Collect the cells of one CSV row, reading as many lines as it spans.
  * 1: a row; 0: end of input; -1: error. */
 static int read_row(imd_in *in, imd_err *err)
@@ -488,6 +519,8 @@ static int read_row(imd_in *in, imd_err *err)
             if (strspn(line, " \t\r\n") == n)
                 continue;
             in->row_line = in->line;
+            if (split_plain(r, line, n))
+                break;
         }
         row_bytes += n; /* a quoted cell may span lines: the row has the line's limit */
         if (row_bytes > IMD_STREAM_LINE_MAX)

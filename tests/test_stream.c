@@ -1,6 +1,8 @@
 /* The stream convention: writing strictly, reading leniently, provenance. */
 #include <stdlib.h>
 
+#include <csv.h>
+
 #include "imd_stream.h"
 #include "imd_test.h"
 
@@ -384,6 +386,97 @@ static void test_write_strict(void)
     free(buf);
 }
 
+/* libcsv's cells of one line, with the reader's options */
+typedef struct cells {
+    int n, rows;
+    char text[16][64];
+} cells;
+
+static void lib_cell(void *s, size_t len, void *data)
+{
+    cells *c = data;
+    if (c->n < 16 && len < 64) {
+        memcpy(c->text[c->n], s, len);
+        c->text[c->n][len] = '\0';
+    }
+    c->n++;
+}
+
+static void lib_row(int ch, void *data)
+{
+    (void)ch;
+    ((cells *)data)->rows++;
+}
+
+/* The reader cuts plain lines itself (no quote, no CR but at the end) and gives libcsv the
+ * rest: random lines of digits, signs, letters, spaces, tabs, commas, quotes and CRs, each
+ * read as a stream's one row, must give libcsv's cells, or be refused where libcsv refuses. */
+static void test_plain_rows(void)
+{
+    const char alphabet[] = "0123456789.-e x\t,,,  \t\"\r#";
+    srand(15);
+    int compared = 0, refused = 0, plain = 0;
+    for (int k = 0; k < 20000; k++) {
+        char line[48];
+        int len = 1 + rand() % 40;
+        for (int i = 0; i < len; i++)
+            line[i] = alphabet[rand() % (int)(sizeof alphabet - 1)];
+        while (rand() % 3 == 0 && len < 44)
+            line[len++] = '\r'; /* CR LF line ends, and CR CR LF */
+        line[len] = '\0';
+        if (line[0] == '#' || strspn(line, " \t\r") == (size_t)len)
+            continue; /* a comment, a blank line: no row */
+        const char *cr = strchr(line, '\r');
+        if (cr && cr[strspn(cr, "\r")])
+            continue; /* a CR inside the line ends a row there for libcsv: two rows */
+        struct csv_parser p;
+        cells want = {0};
+        csv_init(&p, CSV_APPEND_NULL | CSV_STRICT | CSV_STRICT_FINI);
+        int ok = csv_parse(&p, line, (size_t)len, lib_cell, lib_row, &want) == (size_t)len &&
+                 csv_parse(&p, "\n", 1, lib_cell, lib_row, &want) == 1 &&
+                 csv_fini(&p, lib_cell, lib_row, &want) == 0;
+        csv_free(&p);
+        if (ok && want.n > 16)
+            continue;
+        char path[] = "./plain-row.csv", text[160];
+        int n = ok ? want.n : 1;
+        size_t at = 0;
+        for (int i = 0; i < n; i++)
+            at += (size_t)snprintf(text + at, sizeof text - at, "%sc%d", i ? "," : "", i);
+        snprintf(text + at, sizeof text - at, "\n%s\n", line);
+        FILE *fp = fopen(path, "w");
+        fputs(text, fp);
+        fclose(fp);
+        imd_in in;
+        imd_err err = {0};
+        int got = -2;
+        if (imd_in_open(&in, path, &err) == IMD_OK) {
+            got = imd_in_row(&in, &err);
+            if (ok && got == 1) {
+                int same = in.nfields == (size_t)want.n;
+                for (int i = 0; same && i < want.n; i++)
+                    same = strcmp(in.fields[i], want.text[i]) == 0;
+                if (!same)
+                    printf("plain row differs from libcsv's: '%s'\n", line);
+                CHECK(same);
+                compared++;
+                plain += !strpbrk(line, "\"\r");
+            }
+            imd_in_close(&in);
+        }
+        if (ok)
+            CHECK_INT(got, 1);
+        else {
+            CHECK(got < 0); /* refused, as libcsv refuses it */
+            refused++;
+        }
+        remove(path);
+    }
+    printf("plain rows: %d lines read as libcsv reads them (%d of them plain), %d refused as "
+           "libcsv refuses them\n", compared, plain, refused);
+    CHECK(compared > 5000 && plain > 1000 && refused > 1000);
+}
+
 int main(void)
 {
     test_write();
@@ -395,5 +488,6 @@ int main(void)
     test_limits();
     test_wide();
     test_write_strict();
+    test_plain_rows();
     return TEST_REPORT();
 }
