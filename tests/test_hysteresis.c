@@ -2,10 +2,11 @@
  * (docs/calib.md, "Measured"): synth's codes of six motions, four levels of
  * noise and three seeds, converted by the turning-point rule and by the
  * seed's, each against the true inputs; the floor is the inversion on the
- * branch synth really used.  The whole table is printed; the bounds asserted
- * are the goals (gyros within 1.5 times the floor, accelerometers 1.2) on the
- * count of cases where they were met, and on the others the worst ratio seen,
- * so that a change that loses ground fails.  Then the rule's edge cases:
+ * branch synth really used.  The whole table is printed (and after it the
+ * readings each rule put on the wrong branch); the bounds asserted are the
+ * goals (gyros within 1.5 times the floor, accelerometers 1.2) on the count
+ * of cases where they were met, and on the others the worst ratio seen, so
+ * that a change that loses ground fails.  Then the rule's edge cases:
  * missing, saturated and out-of-range readings, the first readings, a record
  * that never reverses, one that never moves, and the seed's rule unchanged. */
 #include <stdlib.h>
@@ -36,6 +37,9 @@ static const char *const chname[NCH] = {"p", "q", "r", "ax", "ay", "az"};
 
 typedef struct result {
     double floor, seed, turns; /* rms errors, in the curve's input units */
+    long n, wrong[3];   /* readings; on the other branch than synth's by the seed's rule and by
+                           turns, and by turns on the mean of both (where they differ) */
+    double ms_wrong[2]; /* mean squares on the seed's rule's wrong readings: the floor's, its */
 } result;
 
 /* One case: the three rms errors of each inertial channel over the seeds.
@@ -44,8 +48,8 @@ typedef struct result {
 static void measure(const imd_calib_set *set, const imd_layout *layout, const imd_kin_config *drop,
                     const motion_case *mc, double noise_mV, int input_noise, result r[NCH])
 {
-    double sum[NCH][3] = {{0}};
-    long n[NCH] = {0};
+    double sum[NCH][3] = {{0}}, ms_wrong[NCH][2] = {{0}};
+    long n[NCH] = {0}, wrong[NCH][3] = {{0}};
     imd_err err = {0};
     for (int seed = 1; seed <= NSEEDS; seed++) {
         imd_synth_config cfg;
@@ -79,8 +83,8 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
             CHECK_INT(imd_series_init(&rule[0], &sen->curve, IMD_DIRECTION_PREVIOUS, 1, step, &err), 0);
             CHECK_INT(imd_series_init(&rule[1], &sen->curve, IMD_DIRECTION_TURNS, IMD_CALIB_WINDOW,
                                       step, &err), 0);
-            double *v[3];
-            for (int k = 0; k < 3; k++)
+            double *v[4]; /* the floor, the seed's rule, turns, the other branch than synth's */
+            for (int k = 0; k < 4; k++)
                 v[k] = malloc(tr.frames * sizeof(double));
             uint64_t got[2] = {0, 0};
             for (uint64_t i = 0; i <= tr.frames; i++) {
@@ -90,9 +94,11 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
                     double out = code == 0 || code == 4095
                                      ? NAN
                                      : imd_calib_volts(set, mux, code) * sen->curve_per_volt;
-                    v[0][i] = NAN; /* the floor: the branch synth used */
-                    if (!isnan(out) && b >= 0)
+                    v[0][i] = v[3][i] = NAN; /* the floor: the branch synth used */
+                    if (!isnan(out) && b >= 0) {
                         imd_branch_input(&sen->curve.branch[b], out, &v[0][i]);
+                        imd_branch_input(&sen->curve.branch[!b], out, &v[3][i]);
+                    }
                     for (int k = 0; k < 2; k++)
                         imd_series_push(&rule[k], out);
                 } else {
@@ -112,8 +118,17 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
                 for (int k = 0; k < 3; k++)
                     sum[c][k] += (v[k][i] - truth) * (v[k][i] - truth);
                 n[c]++;
+                if (v[3][i] == v[0][i])
+                    continue; /* the branches meet: no wrong one */
+                if (v[1][i] == v[3][i]) {
+                    wrong[c][0]++;
+                    for (int k = 0; k < 2; k++)
+                        ms_wrong[c][k] += (v[k][i] - truth) * (v[k][i] - truth);
+                }
+                wrong[c][1] += v[2][i] == v[3][i];
+                wrong[c][2] += v[2][i] != v[3][i] && v[2][i] != v[0][i];
             }
-            for (int k = 0; k < 3; k++)
+            for (int k = 0; k < 4; k++)
                 free(v[k]);
             imd_series_free(&rule[0]);
             imd_series_free(&rule[1]);
@@ -125,6 +140,11 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
         r[c].floor = sqrt(sum[c][0] / (double)n[c]);
         r[c].seed = sqrt(sum[c][1] / (double)n[c]);
         r[c].turns = sqrt(sum[c][2] / (double)n[c]);
+        r[c].n = n[c];
+        for (int k = 0; k < 3; k++)
+            r[c].wrong[k] = wrong[c][k];
+        for (int k = 0; k < 2; k++)
+            r[c].ms_wrong[k] = wrong[c][0] ? ms_wrong[c][k] / (double)wrong[c][0] : 0;
     }
 }
 
@@ -140,9 +160,10 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
     printf("\n");
     int met[2] = {0, 0}, cases[2] = {0, 0};
     double worst[NCH] = {0}, worst_vs_seed[NCH] = {0}, sum_turns[2] = {0, 0}, sum_seed[2] = {0, 0};
+    static result all[NMOTIONS][NNOISES][NCH];
     for (int mi = 0; mi < NMOTIONS; mi++)
         for (int ni = 0; ni < NNOISES; ni++) {
-            result r[NCH];
+            result *r = all[mi][ni];
             measure(set, layout, drop, &motions[mi], noises_mV[ni], input_noise, r);
             printf("| %s | %.1f |", motions[mi].name, noises_mV[ni]);
             for (int c = 0; c < NCH; c++) {
@@ -169,6 +190,21 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
     for (int c = 0; c < NCH; c++)
         printf(" %s %.2f", chname[c], worst_vs_seed[c]);
     printf("\n");
+    /* the readings behind the ratios (docs/calib.md, "Where the goals are not
+     * met"): how many each rule put on the other branch than synth's, and on
+     * ay, where the seed's rule did, the floor's mean square and its own */
+    printf("readings of the three seeds on the other branch than synth's, by the seed's rule and by"
+           " turns, by turns on the mean of both, of n; on ay's by the seed's rule, the mean square"
+           " (g^2) of the floor and of the seed's rule\n");
+    for (int mi = 0; mi < NMOTIONS; mi++)
+        for (int ni = 0; ni < NNOISES; ni++) {
+            const result *r = all[mi][ni];
+            printf("%s %.1f:", motions[mi].name, noises_mV[ni]);
+            for (int c = 0; c < NCH; c++)
+                printf(" %s %ld %ld %ld %ld", chname[c], r[c].wrong[0], r[c].wrong[1], r[c].wrong[2],
+                       r[c].n);
+            printf("; ay %.3g %.3g\n", r[4].ms_wrong[0], r[4].ms_wrong[1]);
+        }
     /* the bounds: as measured (docs/calib.md), with a little room; the goals'
      * counts, the worst ratios over the floor of r and az and over the seed's
      * rule of q and r, and the accelerometers' means fail on the rule as it
