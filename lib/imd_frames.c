@@ -67,7 +67,7 @@ static int read_byte(imd_frame_reader *r, int *value, int *flags, int *in_region
     uint64_t a = r->run_next++;
     uint64_t i = a - r->image->first;
     *value = r->image->value[i];
-    *flags = state_flags[r->image->state[i] & 3];
+    *flags = r->image->state ? state_flags[r->image->state[i] & 3] : 0;
     *in_region = a >= r->layout->fault_region.first && a <= r->layout->fault_region.last;
     return 1;
 }
@@ -86,9 +86,13 @@ static void next_reading(imd_frame_reader *r, int *code, int *flags, int *in_reg
     if (r->in_run && r->run_next + 2 <= r->run_last) {
         /* the common case: the pair's three bytes lie in one run */
         uint64_t a = r->run_next, i = a - r->image->first;
-        const uint8_t *v = r->image->value + i, *st = r->image->state + i;
+        const uint8_t *v = r->image->value + i;
         v0 = v[0], v1 = v[1], v2 = v[2];
-        f0 = state_flags[st[0] & 3], f1 = state_flags[st[1] & 3], f2 = state_flags[st[2] & 3];
+        f0 = f1 = f2 = 0;
+        if (r->image->state) {
+            const uint8_t *st = r->image->state + i;
+            f0 = state_flags[st[0] & 3], f1 = state_flags[st[1] & 3], f2 = state_flags[st[2] & 3];
+        }
         const imd_range *fr = &r->layout->fault_region;
         r0 = a >= fr->first && a <= fr->last;
         r1 = a + 1 >= fr->first && a + 1 <= fr->last;
@@ -140,14 +144,14 @@ static int clean_frame(imd_frame_reader *r, int *code, int *flags)
     uint64_t a = r->run_next, i = a - r->image->first;
     if (a + nbytes - 1 >= L->fault_region.first && a <= L->fault_region.last)
         return 0;
-    const uint8_t *v = r->image->value + i, *st = r->image->state + i;
+    const uint8_t *v = r->image->value + i, *st = r->image->state ? r->image->state + i : NULL;
     uint64_t k = 0, word, ok_word = 0x0101010101010101ULL * IMD_BYTE_OK;
-    for (; k + 8 <= nbytes; k += 8) {
+    for (; st && k + 8 <= nbytes; k += 8) {
         memcpy(&word, st + k, 8);
         if (word != ok_word)
             return 0;
     }
-    for (; k < nbytes; k++)
+    for (; st && k < nbytes; k++)
         if (st[k] != IMD_BYTE_OK)
             return 0;
     for (int c = 0; c < L->nchannels; c += 2, v += 3) {

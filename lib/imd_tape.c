@@ -531,7 +531,7 @@ static int range_add(imd_range_list *list, uint64_t addr)
 
 void imd_image_free(imd_image *image)
 {
-    free(image->value);
+    free(image->value_owned);
     free(image->state);
     free(image->missing.r);
     free(image->suspect.r);
@@ -591,31 +591,39 @@ static int block_clean(const imd_tape *t, uint64_t at)
     return 1;
 }
 
-imd_status imd_tape_reconcile(const imd_tape *t, imd_image *img, imd_err *err)
+imd_status imd_tape_reconcile(imd_tape *t, imd_image *img, imd_err *err)
 {
     const imd_layout *L = t->layout;
     memset(img, 0, sizeof *img);
     img->first = L->data.first;
     img->size = L->data.last - L->data.first + 1;
-    img->value = big_calloc(img->size);
-    img->state = big_calloc(img->size);
-    if (!img->value || !img->state) {
+    /* the first dump's memory holds the values: a byte reconciled is written where it
+     * was read, after every dump's value of it was */
+    if (t->ndumps)
+        img->value = t->value[0] + (L->data.first - L->ram.first);
+    else
+        img->value = img->value_owned = calloc(img->size, 1);
+    if (!img->value) {
         imd_image_free(img);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
-    memset(img->state, IMD_BYTE_OK, img->size); /* reserved bytes: never read */
     imd_data_walk walk = {0};
     uint64_t first, last;
     while (imd_data_run(L, &walk, &first, &last)) {
         for (uint64_t addr = first; addr <= last;) {
             uint64_t at = addr - L->ram.first, i = addr - img->first;
             if (t->ndumps && (at & 7) == 0 && addr + 7 <= last && block_clean(t, at)) {
-                memcpy(img->value + i, t->value[0] + at, 8);
-                addr += 8;
+                addr += 8; /* the first dump's bytes are the values already */
                 continue;
             }
             int state = reconcile_byte(t, at, &img->value[i]);
-            img->state[i] = (uint8_t)state;
+            if (state != IMD_BYTE_OK && !img->state &&
+                !(img->state = calloc(img->size, 1))) { /* all OK, at the first that is not */
+                imd_image_free(img);
+                return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+            }
+            if (state != IMD_BYTE_OK)
+                img->state[i] = (uint8_t)state;
             imd_range_list *list = state == IMD_BYTE_MISSING   ? &img->missing
                                    : state == IMD_BYTE_SUSPECT ? &img->suspect
                                    : state == IMD_BYTE_VOTED   ? &img->voted

@@ -85,8 +85,9 @@ void imd_tape_free(imd_tape *tape);
 /* ---- reconciliation --------------------------------------------------------------------- */
 
 enum imd_byte_state {
-    IMD_BYTE_MISSING = 0, /* never seen in any dump */
-    IMD_BYTE_OK,          /* seen, and every dump that saw it agrees */
+    IMD_BYTE_OK = 0,      /* seen, and every dump that saw it agrees (0: a state array
+                           * calloc'd is all OK, and its pages untouched) */
+    IMD_BYTE_MISSING,     /* never seen in any dump */
     IMD_BYTE_VOTED,       /* dumps disagree; a majority decided */
     IMD_BYTE_SUSPECT      /* dumps disagree with no majority: the first dump's value, marked */
 };
@@ -100,12 +101,16 @@ typedef struct imd_range_list {
 typedef struct imd_image {
     uint64_t first, size; /* the data range */
     uint8_t *value;
-    uint8_t *state; /* enum imd_byte_state */
+    uint8_t *value_owned; /* what imd_image_free frees: NULL where value is the tape's */
+    uint8_t *state; /* enum imd_byte_state; NULL: every byte OK (no page of it read) */
     imd_range_list missing, suspect, voted; /* data bytes only; reserved regions left out */
 } imd_image;
 
-/* Reconcile the dumps address by address over the data range. */
-imd_status imd_tape_reconcile(const imd_tape *tape, imd_image *image, imd_err *err);
+/* Reconcile the dumps address by address over the data range.  The image's values are
+ * the tape's first dump, reconciled in place (a memory of tens of MiB is neither copied
+ * nor faulted in twice): the image lives no longer than the tape, whose first dump is
+ * then the reconciled memory. */
+imd_status imd_tape_reconcile(imd_tape *tape, imd_image *image, imd_err *err);
 void imd_image_free(imd_image *image);
 
 /* Append "0x00E0-0x00EF 0x0100" (at most `max` ranges, then "and N more") to b. */

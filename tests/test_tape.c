@@ -245,7 +245,7 @@ static imd_image reconcile_text(const char *text, imd_tape *t, const imd_layout 
 
 static int state_at(const imd_image *img, unsigned addr)
 {
-    return img->state[addr - img->first];
+    return img->state ? img->state[addr - img->first] : IMD_BYTE_OK; /* NULL: all OK */
 }
 
 static int value_at(const imd_image *img, unsigned addr)
