@@ -34,6 +34,9 @@ void imd_out_free(imd_out *out)
 {
     free(out->buf);
     out->buf = NULL;
+    free(out->code_word); /* (code_len is in the same block) */
+    out->code_word = NULL;
+    out->code_len = NULL;
 }
 
 static void drain(imd_out *out)
@@ -850,6 +853,45 @@ void imd_out_time(imd_out *out, uint64_t k, double rate_hz)
     put(out, tmp, (size_t)n);
 }
 
+/* Four digits of v < 10000 with leading zeros in one little-endian word (the SWAR
+ * division of imd_num: two 16-bit lanes of v / 100 and v % 100, then tens and units), the
+ * leading zeros shifted out; *digits their count. */
+static uint32_t code_digits(unsigned v, unsigned *digits)
+{
+#if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    unsigned hi = v / 100;
+    uint32_t word = hi | (v - 100 * hi) << 16, tens = (word * 103 >> 10) & 0x000F000FU;
+    word = (word - tens * 10) << 8 | tens;
+    unsigned zeros = (unsigned)__builtin_ctz(word | 1U << 24) >> 3;
+    *digits = 4 - zeros;
+    return (word | 0x30303030U) >> (8 * zeros);
+#else
+    char d[4];
+    unsigned hi = v / 100;
+    memcpy(d, two_digits + 2 * hi, 2);
+    memcpy(d + 2, two_digits + 2 * (v - 100 * hi), 2);
+    *digits = 1 + (v >= 10) + (v >= 100) + (v >= 1000);
+    uint32_t word;
+    memcpy(&word, d, 4);
+    return word << 8 * (4 - *digits);
+#endif
+}
+
+/* The table of the 4096 codes' words, past 16384 codes written (20 KB: a drop's 3264
+ * codes would not pay for it); without memory, the division goes on. */
+static void make_code_table(imd_out *out)
+{
+    out->code_word = malloc(4096 * (sizeof *out->code_word + 1));
+    if (!out->code_word)
+        return;
+    out->code_len = (unsigned char *)(out->code_word + 4096);
+    for (unsigned v = 0; v < 4096; v++) {
+        unsigned digits;
+        out->code_word[v] = code_digits(v, &digits);
+        out->code_len[v] = (unsigned char)digits;
+    }
+}
+
 void imd_out_codes(imd_out *out, const int *codes, size_t n)
 {
     if (out->len + 12 * n + 4 > out->cap) /* a comma, up to 10 digits, a word's slack */
@@ -859,38 +901,27 @@ void imd_out_codes(imd_out *out, const int *codes, size_t n)
             codes[i] < 0 ? imd_out_missing(out) : imd_out_int(out, codes[i]);
         return;
     }
+    if (!out->code_word && (out->codes_written += n) > 16384)
+        make_code_table(out);
     char *b = out->buf + out->len;
     size_t sep = out->fields_in_row != 0; /* a comma before the first cell too? */
     for (size_t i = 0; i < n; i++, sep = 1) {
         *b = ',';
         b += sep;
-        unsigned v = (unsigned)codes[i];
-        if (v > 9999) { /* missing (negative), or too long for the word below */
+        unsigned v = (unsigned)codes[i], digits;
+        uint32_t word;
+        if (v < 4096 && out->code_word) {
+            word = out->code_word[v];
+            digits = out->code_len[v];
+        } else if (v <= 9999) {
+            word = code_digits(v, &digits);
+        } else { /* missing (negative), or too long for a word */
             if (codes[i] >= 0)
                 b += format_uint(b, v);
             continue;
         }
-#if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-        /* four digits with leading zeros in one word (the SWAR division of
-         * imd_num: two 16-bit lanes of v / 100 and v % 100, then tens and
-         * units), the leading zeros shifted out, the word stored whole (the
-         * bytes past the digits are overwritten or unused) */
-        unsigned hi = v / 100;
-        uint32_t word = hi | (v - 100 * hi) << 16, tens = (word * 103 >> 10) & 0x000F000FU;
-        word = (word - tens * 10) << 8 | tens;
-        unsigned zeros = (unsigned)__builtin_ctz(word | 1U << 24) >> 3, digits = 4 - zeros;
-        word = (word | 0x30303030U) >> (8 * zeros);
-#else
-        char d[4];
-        unsigned hi = v / 100;
-        memcpy(d, two_digits + 2 * hi, 2);
-        memcpy(d + 2, two_digits + 2 * (v - 100 * hi), 2);
-        unsigned digits = 1 + (v >= 10) + (v >= 100) + (v >= 1000);
-        uint32_t word;
-        memcpy(&word, d, 4);
-        word <<= 8 * (4 - digits);
-#endif
-        memcpy(b, &word, 4);
+        memcpy(b, &word, 4); /* the word stored whole: the bytes past the digits are
+                              * overwritten or unused */
         b += digits;
     }
     out->fields_in_row += (int)n;

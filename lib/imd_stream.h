@@ -32,6 +32,11 @@ typedef struct imd_out {
     /* imd_out_time's last value, so that the next frame's time is one addition */
     uint64_t time_k, time_whole, time_frac, time_step, time_scale;
     double time_rate;
+    /* imd_out_codes' text of the codes 0..4095 (the digits in a word, their count), made
+     * once a stream has written enough codes to pay for it */
+    uint32_t *code_word;
+    unsigned char *code_len;
+    uint64_t codes_written;
 } imd_out;
 
 imd_status imd_out_init(imd_out *out, FILE *fp, const char *name, imd_err *err);

@@ -208,9 +208,11 @@ static void test_read_errors(void)
 
 /* imd_out_codes writes what imd_out_int and imd_out_missing write, cell for
  * cell, for every code and a missing one, in rows that cross the buffer */
+/* three passes: imd_out_codes takes its table after 16384 codes, so the third is all its */
 static void fill_codes(imd_out *out)
 {
-    for (int v = -1; v <= 10001; v += 8) {
+    for (int k = 0; k < 3 * 1252; k++) {
+        int v = -1 + 8 * (k % 1252);
         int row[8];
         for (int c = 0; c < 8; c++)
             row[c] = v + c == 10001 ? 123456 : v + c;
@@ -222,7 +224,8 @@ static void fill_codes(imd_out *out)
 
 static void fill_ints(imd_out *out)
 {
-    for (int v = -1; v <= 10001; v += 8) {
+    for (int k = 0; k < 3 * 1252; k++) {
+        int v = -1 + 8 * (k % 1252);
         imd_out_int(out, 1);
         for (int c = 0; c < 8; c++) {
             int x = v + c == 10001 ? 123456 : v + c;
