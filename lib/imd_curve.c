@@ -174,10 +174,38 @@ static int push_point(point **p, size_t *n, size_t *cap, point x)
     return 0;
 }
 
-static int by_double(const void *a, const void *b)
+/* The k-th smallest of a[0..n) (k < n), the value a sort would put at a[k]: Hoare's
+ * selection, a[] reordered.  The noise estimates take 49 medians of 60 values at a
+ * record's start, which qsort, through its comparison function, made a quarter of a
+ * drop's calib. */
+static double kth_smallest(double *a, size_t n, size_t k)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
+    size_t lo = 0, hi = n - 1;
+    while (lo < hi) {
+        double pivot = a[lo + (hi - lo) / 2];
+        size_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pivot)
+                i++;
+            while (a[j] > pivot)
+                j--;
+            if (i <= j) {
+                double t = a[i];
+                a[i] = a[j], a[j] = t;
+                i++;
+                if (j == 0)
+                    break;
+                j--;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return a[k]; /* between the two halves: equal to the pivot */
+    }
+    return a[k];
 }
 
 /* The median of the nonzero steps of the input (0 when there is none; -1
@@ -195,10 +223,8 @@ static double median_step(const point *p, size_t n)
         if (p[i].in != p[i - 1].in)
             d[m++] = fabs(p[i].in - p[i - 1].in);
     double med = 0;
-    if (m) {
-        qsort(d, m, sizeof *d, by_double);
-        med = d[m / 2];
-    }
+    if (m)
+        med = kth_smallest(d, m, m / 2);
     free(d);
     return med;
 }
@@ -476,8 +502,8 @@ static void noise_start(imd_series *s, uint64_t upto)
             }
             d[i] = fabs(sum);
         }
-        qsort(d, (size_t)nd, sizeof *d, by_double);
-        s->spread[o] = d[nd / 2] > 1e-3 * s->step_in ? d[nd / 2] : 1e-3 * s->step_in;
+        double med = kth_smallest(d, (size_t)nd, (size_t)nd / 2);
+        s->spread[o] = med > 1e-3 * s->step_in ? med : 1e-3 * s->step_in;
     }
     noise_sigma(s);
 }
