@@ -410,8 +410,8 @@ static int rhs(double t, const double y[], double dy[], void *params)
     double cth = cos(theta), sth = sin(theta), sph = sin(phi), cph = cos(phi);
     if (fabs(cth) < 1e-9)
         return GSL_EBADFUNC; /* Eqn 2.21 is singular at theta = +-90 deg */
-    /* Eqn 2.21 */
-    dy[0] = in.p + (in.q * sph + in.r * cph) * tan(theta);
+    /* Eqn 2.21 (tan theta from the sine and cosine at hand) */
+    dy[0] = in.p + (in.q * sph + in.r * cph) * sth / cth;
     dy[1] = in.q * cph - in.r * sph;
     dy[2] = (in.q * sph + in.r * cph) / cth;
     double u = y[3], v = y[4], w = y[5];
