@@ -47,6 +47,34 @@ typedef struct shape {
     int digits, colon, lower, title, leader;
 } shape;
 
+/* Shapes `xxd -r` does not read (lone CR: the file is one line to it; parity bits: not
+ * hex digits to it), and what it needs first to read them */
+static const char *xxd_needs(const shape *s)
+{
+    if (s->eol == IMD_EOL_CR)
+        return "tr '\\r' '\\n'";
+    if (s->parity != IMD_PARITY_NONE)
+        return "tr '\\200-\\377' '\\000-\\177'";
+    return NULL;
+}
+
+static int same_file(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb;
+    while (same) {
+        int x = getc(fa), y = getc(fb);
+        same = x == y;
+        if (x == EOF)
+            break;
+    }
+    if (fa)
+        fclose(fa);
+    if (fb)
+        fclose(fb);
+    return same;
+}
+
 /* Every shape of the format; the first is the F8 monitor's, widened to 8 digits. */
 static const shape shapes[] = {
     {"CR LF NUL, 8-digit addresses (F8 style)", IMD_EOL_CRLF_NUL, IMD_PARITY_NONE, 8, 0, 0, 0, 0},
@@ -117,7 +145,10 @@ int main(int argc, char **argv)
     long mib = mib_env ? atol(mib_env) : 26;
     if (mib < 1 || mib > 200)
         mib = 26;
-    char big_layout[512], big[512], f8_layout[512], f8[512], ram[64], data[64];
+    char big_layout[512], big[512], f8_layout[512], f8[512], ram[64], data[64], ref[512],
+        fixed[512], fix_cmd[1024];
+    snprintf(ref, sizeof ref, "%s/bench-xxd-ref.bin", dir);
+    snprintf(fixed, sizeof fixed, "%s/bench-xxd-fixed.bin", dir);
     snprintf(big_layout, sizeof big_layout, "%s/bench-big.ini", dir);
     snprintf(big, sizeof big, "%s/bench-big.lst", dir);
     snprintf(f8_layout, sizeof f8_layout, "%s/bench-f8.ini", dir);
@@ -129,8 +160,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench: cannot write the layouts in %s\n", dir);
         return 1;
     }
-    int reps = bench_reps(5), bad = 0, worst = -1, have_xxd = 1;
-    double worst_ratio = 0;
+    int reps = bench_reps(5), bad = 0, worst = -1, worst_job = -1, have_xxd = 1;
+    double worst_ratio = 0, worst_job_ratio = 0;
     for (int s = 0; s < NSHAPES; s++) {
         job j = {big_layout, big, &shapes[s]};
         if (bench_in_child(make_shape, &j) != 0) {
@@ -153,11 +184,42 @@ int main(int argc, char **argv)
                    pr.ratio, reps, pr.lo, pr.hi, pr.cpu_ratio);
             if (worst < 0 || pr.ratio < worst_ratio)
                 worst = s, worst_ratio = pr.ratio;
+            if (s == 0) { /* the memory as xxd reads it, to check the shapes it needs help with */
+                char *keep[] = {"xxd", "-r", big, ref, NULL};
+                bad |= bench_exec(keep, NULL, NULL).status != 0;
+            }
+            const char *needs = xxd_needs(&shapes[s]);
+            if (needs) {
+                /* xxd -r wrote garbage or nothing: the job compared is xxd's with the help it
+                 * needs, checked to give the memory it gives from the F8 shape */
+                snprintf(fix_cmd, sizeof fix_cmd, "%s < \"$0\" | xxd -r - \"$1\"", needs);
+                char *fix[] = {"sh", "-c", fix_cmd, big, fixed, NULL};
+                bench_run once = bench_exec(fix, NULL, NULL);
+                int same = once.status == 0 && same_file(ref, fixed);
+                char *fix_null[] = {"sh", "-c", fix_cmd, big, "/dev/null", NULL};
+                bench_pairs pf = bench_paired(dec, fix_null, reps);
+                bad |= pf.bad;
+                bench_row("xxd -r", needs, mb, "MB", pf.b_s, pf.b_rss);
+                printf("#   decode / (%s | xxd -r): %.2f (median of %d pairs, %.2f-%.2f; CPU "
+                       "time: %.2f); its memory %s xxd's of the F8 shape\n",
+                       needs, pf.ratio, reps, pf.lo, pf.hi, pf.cpu_ratio,
+                       same ? "the same as" : "DIFFERS from");
+                if (worst_job < 0 || (same && pf.ratio < worst_job_ratio))
+                    worst_job = s, worst_job_ratio = pf.ratio;
+            } else if (worst_job < 0 || pr.ratio < worst_job_ratio) {
+                worst_job = s, worst_job_ratio = pr.ratio;
+            }
         }
     }
-    if (have_xxd && worst >= 0)
+    remove(ref);
+    remove(fixed);
+    if (have_xxd && worst >= 0) {
         printf("#   worst shape: %s, %.2f times xxd -r (target: 2 or more)\n", shapes[worst].name,
                worst_ratio);
+        printf("#   worst shape where xxd does the job (with tr first where it needs it): %s, "
+               "%.2f times (target: 2 or more)\n",
+               shapes[worst_job].name, worst_job_ratio);
+    }
     else
         printf("#   no xxd on PATH: no ratios\n");
     remove(big);
