@@ -48,6 +48,14 @@ if(IMD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The tools linked fully static, the C library too: no loader at start-up, a third fewer page
+# faults and a quarter less CPU for a drop's run of each (docs/performance.md). The sanitizers
+# need the shared C library, and valgrind's memcheck cannot follow malloc in a static program:
+# its gate builds the tools with this OFF (.ci/run, docs/quality.md).
+option(IMD_STATIC_EXE "Link the tools fully static, the C library too (faster start-up)" ON)
+if(IMD_SANITIZE)
+  set(IMD_STATIC_EXE OFF)
+endif()
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)

@@ -12,6 +12,9 @@ target_compile_definitions(imd_tool PUBLIC IMD_VERSION="${PROJECT_VERSION}"
 foreach(tool IN LISTS IMD_TOOLS)
   add_executable(${tool} ${tool}.c)
   target_link_libraries(${tool} PRIVATE imd_tool)
+  if(IMD_STATIC_EXE)
+    target_link_options(${tool} PRIVATE -static)
+  endif()
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/man/${tool}.1
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
     COMMAND ${tool} --man > ${CMAKE_BINARY_DIR}/man/${tool}.1
