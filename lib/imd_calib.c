@@ -693,7 +693,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             w->text = g;
             w->cap = need;
         }
-        for (size_t i = 0, at = 0; i < r.npass; i++) {
+        for (size_t i = 0, at = 0; w->text && i < r.npass; i++) { /* (text: need > 1 here) */
             size_t len = strlen(in->fields[pass[i]]) + 1;
             memcpy(w->text + at, in->fields[pass[i]], len);
             at += len;
