@@ -34,7 +34,7 @@ static imd_image clean_image(const imd_layout *L, const uint8_t *ram)
     memset(&img, 0, sizeof img);
     img.first = L->data.first;
     img.size = L->data.last - L->data.first + 1;
-    img.value = malloc(img.size);
+    img.value = img.value_owned = malloc(img.size); /* imd_image_free frees value_owned */
     img.state = malloc(img.size);
     memcpy(img.value, ram + (L->data.first - L->ram.first), img.size);
     memset(img.state, IMD_BYTE_OK, img.size);
