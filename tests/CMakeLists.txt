@@ -247,6 +247,12 @@ imd_cli(kin_history 0 --stdout-has "# kin 0.1.0 | --quiet --drop=drops/demo/demo
 imd_cli(kin_ic 0 --stdout-has "t_s = 8" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic > /dev/null && cat $IMD_WORK/ic")
 imd_cli(kin_ic_late 2 --one-line --stderr "lies past the output's end" -- sh -c "${KIN_DEMO} | kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic --ic-time 99")
 imd_cli(kin_no_drop 2 --one-line --stderr "--drop FILE is required" -- kin tests/golden/calib_demo.csv)
+# the integrators: rk8pd by default, its steps said; msadams agrees with it on the demo within
+# msadams' own error (docs/kin.md; measured on the demo 2.6e-6 deg, 2.3e-5 m), row for row
+imd_cli(kin_integrator_steps 0 --stderr "steps of rk8pd)" -- sh -c "${KIN_DEMO} | kin --drop drops/demo/demo.ini > /dev/null")
+imd_cli(kin_integrators_agree 0 --stdout-has "406 rows agree" -- sh -c "${KIN_DEMO} > $IMD_WORK/in.csv && kin -q --drop drops/demo/demo.ini $IMD_WORK/in.csv | grep -v '^#' > $IMD_WORK/a && kin -q --integrator msadams --drop drops/demo/demo.ini $IMD_WORK/in.csv | grep -v '^#' > $IMD_WORK/b && paste -d, $IMD_WORK/a $IMD_WORK/b | awk -F, 'NR > 1 { n++\; for (i = 2\; i <= 4\; i++) { d = $i - $(i + 31)\; if (d < 0) d = -d\; if (d > da) da = d } for (i = 11\; i <= 13\; i++) { d = $i - $(i + 31)\; if (d < 0) d = -d\; if (d > dx) dx = d } } END { if (n > 400 && da < 2e-5 && dx < 2e-4) print n, \"rows agree\"\; else print n, da, dx }'")
+imd_cli(kin_integrator_bad 2 --one-line --stderr "option '--integrator': 'euler' is not one of: rk8pd msadams" -- kin --integrator euler --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+
 imd_cli(kin_bad_drop 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- kin --drop tests/data/bad-layout.ini tests/golden/calib_demo.csv)
 imd_cli(kin_missing_drop 4 --one-line --stderr "cannot open drop configuration" -- kin --drop tests/data/nonexistent.ini tests/golden/calib_demo.csv)
 imd_cli(kin_bad_release_altitude 3 --one-line --stderr "d.ini:8: [drop] release_altitude_ft: '-5' is out of range (0, 100000" -- sh -c "sed 's/^release_altitude_ft = 1000 /release_altitude_ft = -5 /' drops/demo/demo.ini > $IMD_WORK/d.ini && kin --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
