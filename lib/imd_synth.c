@@ -124,13 +124,11 @@ imd_status imd_synth_config_read(imd_synth_config *c, const char *path, imd_err 
                         "[motion] and [model] both given: the drop is flown by one of them");
     if (!s && r.rate_keys && !c->model_file)
         s = imd_err_set(err, IMD_EINPUT, path, 0, "[model] gives rates but no file");
-    if (s) {
-        imd_synth_config_free(c);
-        return s;
-    }
-    if (!(c->motion.descent_tau > 0))
-        return imd_err_set(err, IMD_EINPUT, path, 0, "[motion] descent_tau_s must be positive");
-    return IMD_OK;
+    if (!s && !(c->motion.descent_tau > 0))
+        s = imd_err_set(err, IMD_EINPUT, path, 0, "[motion] descent_tau_s must be positive");
+    if (s)
+        imd_synth_config_free(c); /* the model's path, where one was read */
+    return s;
 }
 
 void imd_synth_config_free(imd_synth_config *c)

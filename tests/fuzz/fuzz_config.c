@@ -24,7 +24,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     imd_kin_config kin;
     imd_kin_config_read(&kin, path, &err);
     imd_synth_config syn;
-    imd_synth_config_read(&syn, path, &err);
+    if (imd_synth_config_read(&syn, path, &err) == IMD_OK)
+        imd_synth_config_free(&syn); /* the [model] file's path */
     imd_model model;
     if (imd_model_read(&model, path, &err) == IMD_OK)
         imd_model_free(&model);
