@@ -349,6 +349,8 @@ imd_cli(synth_demo_listing 0 --stdout demo.lst -- sh -c "synth -c drops/demo/syn
 imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE are required" -- synth)
 imd_cli(synth_no_operands 2 --one-line --stderr "no operands taken, 'out.lst' given" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini out.lst)
 imd_cli(synth_bad_config 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- synth -c tests/data/bad-layout.ini -d drops/demo/demo.ini)
+# fewer faults than asked are never silent: a line, and status 1; the listing written
+imd_cli(synth_faults_short 1 --stderr "129 of the 1000 faults asked were injected: no more readings of the fault channels in the fault region can take +256" --stdout-has "fault corrections: r=43 ax=43 az=43" -- sh -c "sed 's/^count = 4 /count = 1000 /' tests/data/e2e/motion-synth.ini > $IMD_WORK/s.ini && { synth -c $IMD_WORK/s.ini -d tests/data/e2e/motion-drop.ini > $IMD_WORK/l.lst\; st=$?\; decode -l calib/f8-layout.ini $IMD_WORK/l.lst 2>&1 >/dev/null && exit $st\; }")
 imd_cli(synth_inconsistent 3 --one-line --stderr "is not the motion's at t = 0" -- sh -c "sed 's/^phi_mean_deg = 0/phi_mean_deg = 3/' tests/data/e2e/motion-synth.ini > $IMD_WORK/s.ini && synth -c $IMD_WORK/s.ini -d tests/data/e2e/motion-drop.ini")
 # a model that is not the drop configuration's (imd_flight_model), [motion] and [model] both, rates without a model
 imd_cli(synth_model_differs 3 --one-line --stderr "drops/demo/model.ini: g (m/s^2): the model has 9.8125, the drop configuration 9.81" -- sh -c "sed 's/^g_m_s2 = 9.8125/g_m_s2 = 9.81/' drops/demo/demo.ini > $IMD_WORK/d.ini && synth -c drops/demo/synth.ini -d $IMD_WORK/d.ini")

@@ -42,7 +42,9 @@ static const imd_tool_doc doc = {
         "velocity of O and the trajectory of the drop configuration's reference point), the "
         "true sensor inputs, and every code before and after the fault. The same files and seed "
         "give the same bytes." IMD_DATADIR_DOC,
-    .exit_status = "0 the listing was written\n" IMD_EXIT_STATUS_COMMON,
+    .exit_status = "0 the listing was written\n"
+                   "1 the listing was written with fewer bit-8 faults than [faults] count asked "
+                   "(no more readings could take one)\n" IMD_EXIT_STATUS_COMMON,
     .examples = "$ synth -c drops/demo/synth.ini -d drops/demo/demo.ini -t demo.truth.csv > demo.lst",
     .see_also = "encode(1), decode(1), kin(1), docs/synth.md",
     .opts = options,
@@ -166,6 +168,12 @@ int main(int argc, char **argv)
     fprintf(stderr, "synth: %llu frames, %d faults injected, %ld saturated readings\n",
             (unsigned long long)truth.frames, truth.nfaults, truth.saturated);
     status = IMD_EXIT_OK;
+    if (truth.nfaults < cfg.faults) { /* never fewer than asked without a word */
+        fprintf(stderr, "synth: %d of the %d faults asked were injected: no more readings of "
+                        "the fault channels in the fault region can take +%d\n",
+                truth.nfaults, cfg.faults, layout.fault_added);
+        status = IMD_EXIT_PARTIAL;
+    }
     goto done;
 fail:
     status = imd_tool_fail(&doc, &err);
