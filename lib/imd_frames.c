@@ -56,6 +56,12 @@ static const int state_flags[4] = {
     [IMD_BYTE_MISSING] = IMD_FLAG_MISSING, [IMD_BYTE_OK] = 0,
     [IMD_BYTE_VOTED] = IMD_FLAG_VOTED, [IMD_BYTE_SUSPECT] = IMD_FLAG_SUSPECT};
 
+/* The flags of the image's byte i (no state array: every byte OK) */
+static inline int byte_flags(const imd_image *img, uint64_t i)
+{
+    return img->state ? state_flags[img->state[i] & 3] : 0;
+}
+
 /* The next byte of the data stream. */
 static int read_byte(imd_frame_reader *r, int *value, int *flags, int *in_region)
 {
@@ -67,7 +73,7 @@ static int read_byte(imd_frame_reader *r, int *value, int *flags, int *in_region
     uint64_t a = r->run_next++;
     uint64_t i = a - r->image->first;
     *value = r->image->value[i];
-    *flags = r->image->state ? state_flags[r->image->state[i] & 3] : 0;
+    *flags = byte_flags(r->image, i);
     *in_region = a >= r->layout->fault_region.first && a <= r->layout->fault_region.last;
     return 1;
 }
@@ -88,11 +94,8 @@ static void next_reading(imd_frame_reader *r, int *code, int *flags, int *in_reg
         uint64_t a = r->run_next, i = a - r->image->first;
         const uint8_t *v = r->image->value + i;
         v0 = v[0], v1 = v[1], v2 = v[2];
-        f0 = f1 = f2 = 0;
-        if (r->image->state) {
-            const uint8_t *st = r->image->state + i;
-            f0 = state_flags[st[0] & 3], f1 = state_flags[st[1] & 3], f2 = state_flags[st[2] & 3];
-        }
+        f0 = byte_flags(r->image, i), f1 = byte_flags(r->image, i + 1);
+        f2 = byte_flags(r->image, i + 2);
         const imd_range *fr = &r->layout->fault_region;
         r0 = a >= fr->first && a <= fr->last;
         r1 = a + 1 >= fr->first && a + 1 <= fr->last;

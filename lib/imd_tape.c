@@ -617,13 +617,13 @@ imd_status imd_tape_reconcile(imd_tape *t, imd_image *img, imd_err *err)
                 continue;
             }
             int state = reconcile_byte(t, at, &img->value[i]);
-            if (state != IMD_BYTE_OK && !img->state &&
-                !(img->state = calloc(img->size, 1))) { /* all OK, at the first that is not */
-                imd_image_free(img);
-                return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
-            }
-            if (state != IMD_BYTE_OK)
+            if (state != IMD_BYTE_OK) {
+                if (!img->state && !(img->state = calloc(img->size, 1))) { /* all OK */
+                    imd_image_free(img);
+                    return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+                }
                 img->state[i] = (uint8_t)state;
+            }
             imd_range_list *list = state == IMD_BYTE_MISSING   ? &img->missing
                                    : state == IMD_BYTE_SUSPECT ? &img->suspect
                                    : state == IMD_BYTE_VOTED   ? &img->voted
