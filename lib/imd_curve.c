@@ -681,8 +681,16 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
     return best;
 }
 
-/* From reading p on (to k) the readings take `direction`; from `from` to p
- * the other one.  p becomes the start of the open segment. */
+/* The threshold of a turn for the noise and a loop's width w: TURN_SIGMAS_LEAST sigma or
+ * TURN_LOOP w, the more, but no more than TURN_SIGMAS sigma (before the least in converter
+ * steps, which judge() adds). */
+static double noise_tau(const imd_series *s, double w)
+{
+    double tau = TURN_SIGMAS_LEAST * s->sigma > TURN_LOOP * w ? TURN_SIGMAS_LEAST * s->sigma
+                                                              : TURN_LOOP * w;
+    return TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
+}
+
 /* The noise hides the loop in a segment when the threshold of a turn is more
  * than the loop's width (a change of branch cannot be told from the noise)
  * and m moved less than both together over the whole segment (the input made
@@ -717,15 +725,15 @@ static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
     if (n < HIDDEN_LEAST)
         return; /* (too few readings to judge: a segment at the record's end) */
     loop /= (double)n;
-    double tau = TURN_SIGMAS_LEAST * s->sigma > TURN_LOOP * loop ? TURN_SIGMAS_LEAST * s->sigma
-                                                                 : TURN_LOOP * loop;
-    tau = TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
+    double tau = noise_tau(s, loop);
     if (!(tau > loop && hi - lo < tau + loop))
         return;
     for (uint64_t i = a; i < z; i++)
         s->blind[slot(s, i)] = 1;
 }
 
+/* From reading p on (to k) the readings take `direction`; from `from` to p
+ * the other one.  p becomes the start of the open segment. */
 static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k)
 {
     for (uint64_t i = from; i < p; i++)
@@ -805,9 +813,7 @@ static void judge(imd_series *s)
         return; /* no reading, or outside a branch: no evidence of direction */
     double wk = fabs(s->r[slot(s, k)] - s->f[slot(s, k)]);
     s->seg_wmin = wk < s->seg_wmin ? wk : s->seg_wmin;
-    double loop = TURN_LOOP * wk;
-    double tau = TURN_SIGMAS_LEAST * s->sigma > loop ? TURN_SIGMAS_LEAST * s->sigma : loop;
-    tau = TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
+    double loop = TURN_LOOP * wk, tau = noise_tau(s, wk);
     /* the least: two converter steps, or where the loop is narrower than 2.5
      * steps (the accelerometers) 0.8 of it, but never under 1.25 steps (one
      * step is a flicker of the quantisation) */
