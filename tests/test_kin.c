@@ -50,34 +50,42 @@ typedef struct errors {
     double angle_deg, velocity, position;
 } errors;
 
-/* Sample at `rate` for `seconds`, run kin, compare with the truth. */
-static errors run_case(const char *name, const imd_motion *m, const double pos[3][3],
-                       imd_kin_config c, double rate, double seconds, rows *out)
+/* The motion's sensor signals at `rate`, n samples from t = 0, as kin's inputs. */
+static imd_status sample(const imd_motion *m, const double pos[3][3], const imd_kin_config *c,
+                         double rate, size_t n, imd_kin_signals *sig, imd_err *err)
 {
-    size_t n = (size_t)(seconds * rate) + 1;
     double *t = malloc(n * sizeof *t), *x[IMD_KIN_NCH];
     for (int k = 0; k < IMD_KIN_NCH; k++)
         x[k] = malloc(n * sizeof **x);
     for (size_t i = 0; i < n; i++) {
         double s[7];
         t[i] = (double)i / rate;
-        imd_motion_sensors(m, t[i], pos, c.g, c.F1 * c.F2, c.rho, s);
+        imd_motion_sensors(m, t[i], pos, c->g, c->F1 * c->F2, c->rho, s);
         for (int k = 0; k < IMD_KIN_NCH; k++)
             x[k][i] = s[k];
     }
+    imd_status st = imd_kin_signals_init(sig, n, t, x, err);
+    for (int k = 0; k < IMD_KIN_NCH; k++)
+        free(x[k]);
+    free(t);
+    return st;
+}
+
+/* Sample at `rate` for `seconds`, run kin, compare with the truth. */
+static errors run_case(const char *name, const imd_motion *m, const double pos[3][3],
+                       imd_kin_config c, double rate, double seconds, rows *out)
+{
+    size_t n = (size_t)(seconds * rate) + 1;
     imd_kin_signals sig;
     imd_err err = {0};
     errors e = {0, 0, 0};
-    CHECK_INT(imd_kin_signals_init(&sig, n, t, x, &err), IMD_OK);
+    CHECK_INT(sample(m, pos, &c, rate, n, &sig, &err), IMD_OK);
     imd_kin_result res;
     out->n = 0;
     CHECK_INT(imd_kin_run(&c, &sig, keep, out, &res, &err), IMD_OK);
     CHECK(out->n > 0);
     if (out->n == 0) {
         imd_kin_signals_free(&sig);
-        for (int k = 0; k < IMD_KIN_NCH; k++)
-            free(x[k]);
-        free(t);
         return (errors){INFINITY, INFINITY, INFINITY};
     }
     /* the truth of P's position: O's inertial velocity integrated finely (Simpson,
@@ -104,9 +112,6 @@ static errors run_case(const char *name, const imd_motion *m, const double pos[3
     printf("%-34s %3d rows to t = %5.1f s: worst %.5f deg, %.5f m/s, %.4f m\n", name, out->n,
            out->s[out->n - 1].t, e.angle_deg, e.velocity, e.position);
     imd_kin_signals_free(&sig);
-    for (int k = 0; k < IMD_KIN_NCH; k++)
-        free(x[k]);
-    free(t);
     return e;
 }
 
@@ -138,18 +143,8 @@ static void test_integrators(void)
         c.step = steps_s[k];
         c.t_sub = 3; /* the Pitot's substitution, with its ends and resets, as in a drop */
         enum { N = 405 };
-        double t[N], *x[IMD_KIN_NCH];
-        for (int j = 0; j < IMD_KIN_NCH; j++)
-            x[j] = malloc(N * sizeof **x);
-        for (int i = 0; i < N; i++) {
-            double s[7];
-            t[i] = i / 10.0;
-            imd_motion_sensors(&m, t[i], pos, c.g, c.F1 * c.F2, c.rho, s);
-            for (int j = 0; j < IMD_KIN_NCH; j++)
-                x[j][i] = s[j];
-        }
         imd_kin_signals sig;
-        CHECK_INT(imd_kin_signals_init(&sig, N, t, x, NULL), IMD_OK);
+        CHECK_INT(sample(&m, pos, &c, 10, N, &sig, NULL), IMD_OK);
         static rows tight, got[2];
         imd_kin_result res, rt;
         c.tolerance = 1e-13;
@@ -181,8 +176,6 @@ static void test_integrators(void)
         CHECK(worst[IMD_KIN_RK8PD][0] < 1e-9 && worst[IMD_KIN_RK8PD][1] < 1e-8);
         CHECK(worst[IMD_KIN_MSADAMS][0] < 1e-4 && worst[IMD_KIN_MSADAMS][1] < 1e-3);
         imd_kin_signals_free(&sig);
-        for (int j = 0; j < IMD_KIN_NCH; j++)
-            free(x[j]);
     }
 }
 
