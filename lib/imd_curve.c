@@ -411,6 +411,11 @@ static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STE
 /* The placement's smoothness follows the swing where the inputs' third
  * differences are more than SWING_NOISE times the noise's (place()). */
 static const double SWING_NOISE = 2;
+/* Where no swing shows, the placement fits a quadratic through the
+ * neighbourhood when its least cost is within FIT_NOISE times what the noise
+ * alone leaves (place_fit()); it needs FIT_LEAST readings. */
+static const double FIT_NOISE = 5;
+enum { FIT_LEAST = 6 };
 
 imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule rule,
                            size_t window, double step_out, imd_err *err)
@@ -556,6 +561,11 @@ static void noise_update(imd_series *s, double m)
  * branch).  The cost of a candidate: the sum of squared third differences of
  * x(p) over the neighbourhood, plus 100 times the squared steps against the
  * branch beyond the noise.  With `none`, p = k + 1 (no turn) is a candidate.
+ * Where no swing shows and a quadratic fits the neighbourhood within the
+ * noise, the residual from it replaces the third differences (place_fit()):
+ * it weighs every reading, where four third differences see a wrong p's step
+ * through the few readings next to it, which an input nearly still within
+ * noise of its own can mimic or hide.
  *
  * A third difference passes a swing of angular frequency w (radians a
  * reading) as (2 sin(w/2))^3: little for a slow swing, but for one that turns
@@ -567,13 +577,18 @@ static void noise_update(imd_series *s, double m)
  * at w, with w = pi over the readings between turns (a half period):
  * a = 1 + 2 cos w in place of 3, and the third difference itself as w goes
  * to 0. */
-/* The cost terms that end at reading q of the neighbourhood: its step
- * against its branch beyond the noise (squared, 100 times), and the
- * difference ending there (squared). */
-static inline double place_term(const double *x, const double *sgn, int q, double tol, double a)
+/* Reading q's step against its branch beyond the noise (squared, 100 times). */
+static inline double place_against(const double *x, const double *sgn, int q, double tol)
 {
     double back = sgn[q] * (x[q - 1] - x[q]) - tol;
-    double t = back > 0 ? 100 * back * back : 0;
+    return back > 0 ? 100 * back * back : 0;
+}
+
+/* The cost terms that end at reading q of the neighbourhood: its step
+ * against its branch, and the difference ending there (squared). */
+static inline double place_term(const double *x, const double *sgn, int q, double tol, double a)
+{
+    double t = place_against(x, sgn, q, tol);
     if (q >= 3) {
         double d = x[q] - a * (x[q - 1] - x[q - 2]) - x[q - 3];
         t += d * d;
@@ -591,6 +606,105 @@ static double place_a(const imd_series *s)
         return 3;
     double w = s->gap > 1 ? M_PI / s->gap : M_PI;
     return 1 + 2 * cos(w);
+}
+
+/* Of two candidates' costs, the new one is better: less, or equal (a flat
+ * stretch, where the data cannot tell) and nearer j. */
+static int place_better(double cost, double best_cost, uint64_t p, uint64_t best, uint64_t j)
+{
+    uint64_t dp = p > j ? p - j : j - p, db = best > j ? best - j : j - best;
+    return cost < best_cost * (1 - 1e-9) || (cost <= best_cost * (1 + 1e-9) && dp < db);
+}
+
+/* The sums of a least-squares quadratic through (t, d): its residual is
+ * sxx less fit(b) (quad_residual). */
+typedef struct quad_sums {
+    double g[5], b[3], sxx; /* sums of t^0..t^4; of t^0..t^2 d; of d^2 */
+} quad_sums;
+
+static inline void quad_add(quad_sums *q, double t, double d)
+{
+    double t2 = t * t;
+    q->g[0] += 1, q->g[1] += t, q->g[2] += t2, q->g[3] += t2 * t, q->g[4] += t2 * t2;
+    q->b[0] += d, q->b[1] += t * d, q->b[2] += t2 * d;
+    q->sxx += d * d;
+}
+
+/* The normal equations' matrix [g0 g1 g2; g1 g2 g3; g2 g3 g4], inverted:
+ * its cofactors c (00 01 02 11 12 22) and determinant. */
+static void quad_invert(const double *g, double c[6], double *det)
+{
+    c[0] = g[2] * g[4] - g[3] * g[3], c[1] = g[2] * g[3] - g[1] * g[4];
+    c[2] = g[1] * g[3] - g[2] * g[2], c[3] = g[0] * g[4] - g[2] * g[2];
+    c[4] = g[1] * g[2] - g[0] * g[3], c[5] = g[0] * g[2] - g[1] * g[1];
+    *det = g[0] * c[0] + g[1] * c[1] + g[2] * c[2];
+}
+
+static inline double quad_residual(const double c[6], double det, const double *b, double sxx)
+{
+    return sxx - (c[0] * b[0] * b[0] + c[3] * b[1] * b[1] + c[5] * b[2] * b[2] +
+                  2 * (c[1] * b[0] * b[1] + c[2] * b[0] * b[2] + c[4] * b[1] * b[2])) / det;
+}
+
+/* The placement by a quadratic (place()): a candidate's cost is the squared
+ * residual of x(p) from the least-squares quadratic through the whole
+ * neighbourhood, plus its steps against the branch.  The neighbourhood's
+ * readings x[0..n) at readings at[], with p = lo; moving p on puts reading
+ * u on the old branch (old[u], -nsgn), which changes the sums by that one
+ * reading, so each candidate costs a few operations.  Returns the best p,
+ * with its cost in *least, or none (*least INFINITY) when the readings no
+ * candidate moves (before lo, from hi on) already leave more than `limit`:
+ * the quadratic does not fit there. */
+static uint64_t place_fit(const double *x0, const double *old, const double *sgn0,
+                          const uint64_t *at, int n, uint64_t lo, uint64_t hi, uint64_t j,
+                          double tol, double nsgn, double limit, double *least)
+{
+    double x[PLACE_MAX], sgn[PLACE_MAX], t[PLACE_MAX];
+    /* about the neighbourhood's middle and its first input (the sums' squares
+     * stay small beside the residual) */
+    double mid = 0.5 * (double)(at[0] + at[n - 1]), ref = x0[0], against = 0, c[6], det;
+    quad_sums fixed = {{0}, {0}, 0}, all = fixed;
+    *least = INFINITY;
+    for (int q = 0; q < n; q++)
+        if (at[q] < lo || at[q] >= hi)
+            quad_add(&fixed, (double)at[q] - mid, x0[q] - ref);
+    if (fixed.g[0] > 3) {
+        quad_invert(fixed.g, c, &det);
+        if (quad_residual(c, det, fixed.b, fixed.sxx) > limit)
+            return hi;
+    }
+    for (int q = 0; q < n; q++) {
+        x[q] = x0[q], sgn[q] = sgn0[q];
+        t[q] = (double)at[q] - mid;
+        quad_add(&all, t[q], x[q] - ref);
+        if (q > 0)
+            against += place_against(x, sgn, q, tol);
+    }
+    quad_invert(all.g, c, &det);
+    uint64_t best = j > hi ? hi : j;
+    int u = 0;
+    while (u < n && at[u] < lo)
+        u++;
+    for (uint64_t p = lo; p <= hi; p++) {
+        double cost = quad_residual(c, det, all.b, all.sxx) + against;
+        if (place_better(cost, *least, p, best, j)) {
+            *least = cost < *least ? cost : *least;
+            best = p;
+        }
+        if (u < n && at[u] == p) {
+            double dd = old[u] - x[u], d0 = x[u] - ref;
+            all.sxx += dd * (dd + 2 * d0);
+            all.b[0] += dd, all.b[1] += t[u] * dd, all.b[2] += t[u] * t[u] * dd;
+            for (int q = u > 0 ? u : 1; q <= u + 1 && q < n; q++)
+                against -= place_against(x, sgn, q, tol);
+            x[u] = old[u];
+            sgn[u] = -nsgn;
+            for (int q = u > 0 ? u : 1; q <= u + 1 && q < n; q++)
+                against += place_against(x, sgn, q, tol);
+            u++;
+        }
+    }
+    return best;
 }
 
 static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k, int none)
@@ -649,6 +763,15 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
         old[n] = ol[q];
         at[n++] = i;
     }
+    if (da == 3 && n >= FIT_LEAST) {
+        /* the quadratic where it fits the neighbourhood within the noise
+         * (n - 3 degrees of freedom; the noise no less than the quantisation's) */
+        double least, q0 = s->step_in / sqrt(12.0), sigma = s->sigma > q0 ? s->sigma : q0;
+        double limit = FIT_NOISE * (double)(n - 3) * sigma * sigma;
+        uint64_t p = place_fit(x, old, sgn, at, n, lo, hi, j, tol, nsgn, limit, &least);
+        if (least <= limit)
+            return p;
+    }
     double cost = 0, term[PLACE_MAX];
     for (int q = first_q ? first_q : n; q < n; q++)
         cost += term[q] = place_term(x, sgn, q, tol, da);
@@ -658,9 +781,7 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
     while (u < n && at[u] < lo)
         u++;
     for (uint64_t p = lo; p <= hi; p++) {
-        /* equal costs (a flat stretch, where the data cannot tell): nearest j */
-        uint64_t dp = p > j ? p - j : j - p, db = best > j ? best - j : j - best;
-        if (cost < best_cost * (1 - 1e-9) || (cost <= best_cost * (1 + 1e-9) && dp < db)) {
+        if (place_better(cost, best_cost, p, best, j)) {
             best_cost = cost < best_cost ? cost : best_cost;
             best = p;
         }

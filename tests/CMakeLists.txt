@@ -315,15 +315,15 @@ set(E2E_PREVIOUS env "E2E_CALIB=--direction previous" sh tests/cli/e2e_checks.sh
 set(MOTION tests/data/e2e/motion-synth.ini tests/data/e2e/motion-drop.ini)
 imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics ${MOTION})
 # the demo drop, flown by drop 2's model (drops/demo/synth.ini), reduced with calib's default:
-# measured 1.32 deg, 0.45 m/s, 7.8 m (the seed's rule: 4.9 deg, 4.4 m/s, 79 m on its swing of
+# measured 1.32 deg, 0.44 m/s, 7.7 m (the seed's rule: 4.9 deg, 4.4 m/s, 79 m on its swing of
 # 17 deg), asserted with half as much again
 imd_cli(e2e_model_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini calib/f8-layout.ini 2.0 0.7 12)
 # calib's default (turns) against the seed's rule downstream: seeds 1-8 of the motion; measured
-# mean errors 1.74 deg, 0.65 m/s, 10.7 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 2.63 deg
+# mean errors 1.75 deg, 0.64 m/s, 10.5 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 2.63 deg
 imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's
 # quantisation (0.34 deg/s) and loop turn into a slow error in the heading of the horizontal
-# accelerations; measured 0.94 deg, 0.68 m/s, 8.9 m (with the seed's hysteresis rule 0.96 deg,
+# accelerations; measured 0.52 deg, 0.42 m/s, 6.0 m (with the seed's hysteresis rule 0.96 deg,
 # 1.08 m/s, 14.5 m, which the bounds were set from, with half as much again)
 imd_cli(e2e_spinning 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/spin-synth.ini tests/data/e2e/spin-drop.ini calib/f8-layout.ini 1.5 1.6 22)
 # accelerometers 0.3 m from O, on both sides (synth and kin): measured 1.33 deg, 0.22 m/s, 3.2 m
@@ -396,9 +396,9 @@ endforeach()
 set(KINFIT_IN "decode -q drops/demo/demo.lst | calib -q | fftspec -q -m filter --lowpass dp_mmH2O=2.5")
 set(KINFIT_ALWAYS "sed 's/^substitute_until_s = 3 .*/substitute_until_s = always/' drops/demo/demo.ini > $IMD_WORK/always.ini")
 imd_cli(kinfit_demo 0 --stdout-has "#@ kinfit.ay_m_s2 value=" --stderr "kinfit: ax_m_s2" -- sh -c "${KINFIT_IN} | kinfit --drop drops/demo/demo.ini")
-imd_cli(kinfit_history 0 --stdout-has "# kinfit 0.1.0 | --quiet --mc=0 --drop=drops/demo/demo.ini | bias corrections of demo (synthetic, BB24-like): ax_m_s2 -0.004156 +- 0.0081 ay_m_s2 -0.01073 +- 0.0061 (95 %)" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --drop drops/demo/demo.ini")
+imd_cli(kinfit_history 0 --stdout-has "# kinfit 0.1.0 | --quiet --mc=0 --drop=drops/demo/demo.ini | bias corrections of demo (synthetic, BB24-like): ax_m_s2 -0.003694 +- 0.0082 ay_m_s2 -0.01018 +- 0.0063 (95 %)" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --drop drops/demo/demo.ini")
 imd_cli(kinfit_consistent 0 --stdout-has "same: 406 rows" -- sh tests/cli/kinfit_checks.sh consistent)
-imd_cli(kinfit_flagged 1 --stdout-has "#@ kinfit.flag the distance fallen, 172.1 m, exceeds the release altitude, 152.4 m" --stderr "kinfit: flagged:" -- sh -c "${KINFIT_IN} | kinfit --mc 0 --release-altitude-ft 500 --drop drops/demo/demo.ini")
+imd_cli(kinfit_flagged 1 --stdout-has "#@ kinfit.flag the distance fallen, 171.6 m, exceeds the release altitude, 152.4 m" --stderr "kinfit: flagged:" -- sh -c "${KINFIT_IN} | kinfit --mc 0 --release-altitude-ft 500 --drop drops/demo/demo.ini")
 imd_cli(kinfit_plot 0 --stdout-has "<svg" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --plot $IMD_WORK/p --drop drops/demo/demo.ini > /dev/null && head -c 300 $IMD_WORK/p.fit.svg")
 imd_cli(kinfit_no_pitot 3 --one-line --stderr "kinfit: too few valid Pitot samples: 0 rows with dp > 0 after the substitution window, 20 needed (no fit)" -- sh -c "${KINFIT_ALWAYS} && ${KINFIT_IN} | kinfit --drop $IMD_WORK/always.ini")
 imd_cli(kinfit_no_dp 3 --one-line --stderr "kinfit: too few valid Pitot samples: the stream has no dp_mmH2O (no fit)" -- sh -c "${KINFIT_IN} | cut -d, -f1-7 | kinfit --drop drops/demo/demo.ini")

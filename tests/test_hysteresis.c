@@ -213,12 +213,15 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * 1.22 against 1.51); the counts, q's and az's worst over the floor and
      * az's over the seed's rule (in both tables) on the placement's third
      * differences before they followed a fast swing (63 and 60 cases; q 2.13,
-     * az 2.28; az 1.39 and 1.17 of the seed's rule's error) */
+     * az 2.28; az 1.39 and 1.17 of the seed's rule's error); the counts, r's
+     * and az's worst over the floor and ay's over the seed's rule on the
+     * placement by third differences alone, before the quadratic (64 and 62
+     * cases; r 2.86, az 1.84; ay 1.07) */
     if (!input_noise) {
-        CHECK(met[0] >= 64);
-        CHECK(met[1] >= 62);
-        static const double most[NCH] = {1.6, 1.55, 3.1, 2.05, 1.1, 1.9};
-        static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.08, 1.0};
+        CHECK(met[0] >= 66);
+        CHECK(met[1] >= 65);
+        static const double most[NCH] = {1.6, 1.55, 2.7, 2.05, 1.1, 1.75};
+        static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.06, 1.0};
         for (int c = 0; c < NCH; c++) {
             CHECK(worst[c] <= most[c]);
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
