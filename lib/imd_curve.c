@@ -596,12 +596,19 @@ static inline double place_term(const double *x, const double *sgn, int q, doubl
     return t;
 }
 
+/* The noise of m, no less than the quantisation's (a step over root 12): what
+ * the placement's tests take the noise alone to leave. */
+static double place_sigma(const imd_series *s)
+{
+    double q = s->step_in / sqrt(12.0);
+    return s->sigma > q ? s->sigma : q;
+}
+
 /* The difference's a (above): 3 but where the swing shows. */
 static double place_a(const imd_series *s)
 {
-    /* the median of |N(0, 20 sigma^2)|, sigma no less than the quantisation's
-     * (a step over root 12) */
-    double q = s->step_in / sqrt(12.0), sigma = s->sigma > q ? s->sigma : q;
+    /* the median of |N(0, 20 sigma^2)| */
+    double sigma = place_sigma(s);
     if (s->gap <= 0 || s->spread[1] <= SWING_NOISE * 0.67449 * sqrt(20.0) * sigma)
         return 3;
     double w = s->gap > 1 ? M_PI / s->gap : M_PI;
@@ -765,9 +772,8 @@ static uint64_t place(const imd_series *s, int direction, uint64_t j, uint64_t k
     }
     if (da == 3 && n >= FIT_LEAST) {
         /* the quadratic where it fits the neighbourhood within the noise
-         * (n - 3 degrees of freedom; the noise no less than the quantisation's) */
-        double least, q0 = s->step_in / sqrt(12.0), sigma = s->sigma > q0 ? s->sigma : q0;
-        double limit = FIT_NOISE * (double)(n - 3) * sigma * sigma;
+         * (n - 3 degrees of freedom) */
+        double least, sigma = place_sigma(s), limit = FIT_NOISE * (double)(n - 3) * sigma * sigma;
         uint64_t p = place_fit(x, old, sgn, at, n, lo, hi, j, tol, nsgn, limit, &least);
         if (least <= limit)
             return p;
