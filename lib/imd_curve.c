@@ -672,9 +672,11 @@ static uint64_t place_fit(const double *x0, const double *old, const double *sgn
     double mid = 0.5 * (double)(at[0] + at[n - 1]), ref = x0[0], against = 0, c[6], det;
     quad_sums fixed = {{0}, {0}, 0}, all = fixed;
     *least = INFINITY;
-    for (int q = 0; q < n; q++)
+    for (int q = 0; q < n; q++) {
+        t[q] = (double)at[q] - mid;
         if (at[q] < lo || at[q] >= hi)
-            quad_add(&fixed, (double)at[q] - mid, x0[q] - ref);
+            quad_add(&fixed, t[q], x0[q] - ref);
+    }
     if (fixed.g[0] > 3) {
         quad_invert(fixed.g, c, &det);
         if (quad_residual(c, det, fixed.b, fixed.sxx) > limit)
@@ -682,7 +684,6 @@ static uint64_t place_fit(const double *x0, const double *old, const double *sgn
     }
     for (int q = 0; q < n; q++) {
         x[q] = x0[q], sgn[q] = sgn0[q];
-        t[q] = (double)at[q] - mid;
         quad_add(&all, t[q], x[q] - ref);
         if (q > 0)
             against += place_against(x, sgn, q, tol);
