@@ -250,6 +250,7 @@ imd_cli(kin_no_drop 2 --one-line --stderr "--drop FILE is required" -- kin tests
 # the integrators: rk8pd by default, its steps said; msadams agrees with it on the demo within
 # msadams' own error (docs/kin.md; measured on the demo 2.6e-6 deg, 2.3e-5 m), row for row
 imd_cli(kin_integrator_steps 0 --stderr "steps of rk8pd)" -- sh -c "${KIN_DEMO} | kin --drop drops/demo/demo.ini > /dev/null")
+imd_cli(kin_integrator_named 0 --stderr "steps of msadams)" -- sh -c "${KIN_DEMO} | kin --integrator msadams --drop drops/demo/demo.ini > /dev/null")
 imd_cli(kin_integrators_agree 0 --stdout-has "406 rows agree" -- sh -c "${KIN_DEMO} > $IMD_WORK/in.csv && kin -q --drop drops/demo/demo.ini $IMD_WORK/in.csv | grep -v '^#' > $IMD_WORK/a && kin -q --integrator msadams --drop drops/demo/demo.ini $IMD_WORK/in.csv | grep -v '^#' > $IMD_WORK/b && paste -d, $IMD_WORK/a $IMD_WORK/b | awk -F, 'NR > 1 { n++\; for (i = 2\; i <= 4\; i++) { d = $i - $(i + 31)\; if (d < 0) d = -d\; if (d > da) da = d } for (i = 11\; i <= 13\; i++) { d = $i - $(i + 31)\; if (d < 0) d = -d\; if (d > dx) dx = d } } END { if (n > 400 && da < 2e-5 && dx < 2e-4) print n, \"rows agree\"\; else print n, da, dx }'")
 imd_cli(kin_integrator_bad 2 --one-line --stderr "option '--integrator': 'euler' is not one of: rk8pd msadams" -- kin --integrator euler --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
 

@@ -240,7 +240,7 @@ int main(int argc, char **argv)
     if (!imd_arg_given(&doc, &args, "quiet")) {
         fprintf(stderr, "kin: %s: %zu samples at %g Hz, output to t = %g s (%lu steps of %s)\n",
                 table.in.name, sig.n, rate, res.t_end, res.steps,
-                cfg.integrator == IMD_KIN_MSADAMS ? "msadams" : "rk8pd");
+                imd_arg_str(&doc, &args, "integrator")); /* (a name imd_arg_choice took) */
         if (sig.n < table.nrows)
             fprintf(stderr, "kin: touchdown at %g s: the %zu samples after it left out\n",
                     cfg.t_touchdown, table.nrows - sig.n);
