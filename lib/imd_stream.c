@@ -901,7 +901,8 @@ void imd_out_codes(imd_out *out, const int *codes, size_t n)
             codes[i] < 0 ? imd_out_missing(out) : imd_out_int(out, codes[i]);
         return;
     }
-    if (!out->code_word && (out->codes_written += n) > 16384)
+    /* (once, where the count passes 16384: without memory then, never again) */
+    if (out->codes_written <= 16384 && (out->codes_written += n) > 16384)
         make_code_table(out);
     char *b = out->buf + out->len;
     size_t sep = out->fields_in_row != 0; /* a comma before the first cell too? */
