@@ -62,6 +62,24 @@ static inline int byte_flags(const imd_image *img, uint64_t i)
     return img->state ? state_flags[img->state[i] & 3] : 0;
 }
 
+/* The image's bytes i .. i + n - 1 are all OK (no state array: every byte is) */
+static int bytes_ok(const imd_image *img, uint64_t i, uint64_t n)
+{
+    if (!img->state)
+        return 1;
+    const uint8_t *st = img->state + i;
+    uint64_t k = 0, word, ok_word = 0x0101010101010101ULL * IMD_BYTE_OK;
+    for (; k + 8 <= n; k += 8) {
+        memcpy(&word, st + k, 8);
+        if (word != ok_word)
+            return 0;
+    }
+    for (; k < n; k++)
+        if (st[k] != IMD_BYTE_OK)
+            return 0;
+    return 1;
+}
+
 /* The next byte of the data stream. */
 static int read_byte(imd_frame_reader *r, int *value, int *flags, int *in_region)
 {
@@ -147,16 +165,9 @@ static int clean_frame(imd_frame_reader *r, int *code, int *flags)
     uint64_t a = r->run_next, i = a - r->image->first;
     if (a + nbytes - 1 >= L->fault_region.first && a <= L->fault_region.last)
         return 0;
-    const uint8_t *v = r->image->value + i, *st = r->image->state ? r->image->state + i : NULL;
-    uint64_t k = 0, word, ok_word = 0x0101010101010101ULL * IMD_BYTE_OK;
-    for (; st && k + 8 <= nbytes; k += 8) {
-        memcpy(&word, st + k, 8);
-        if (word != ok_word)
-            return 0;
-    }
-    for (; st && k < nbytes; k++)
-        if (st[k] != IMD_BYTE_OK)
-            return 0;
+    if (!bytes_ok(r->image, i, nbytes))
+        return 0;
+    const uint8_t *v = r->image->value + i;
     for (int c = 0; c < L->nchannels; c += 2, v += 3) {
         code[c] = v[0] << 4 | v[1] >> 4;
         code[c + 1] = (v[1] & 0xF) << 8 | v[2];
