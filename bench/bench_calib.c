@@ -4,12 +4,14 @@
  *     for the default one: its memory must not grow with the record);
  *   - of the curve work alone: Table C4.9, each rule's choice of branch (the
  *     turning points found from the record included) and the inversion of
- *     the six inertial channels of the post-trial set, on swinging signals;
- *     the rate by the wall clock and by the process's CPU time (the machine
- *     may be shared).
+ *     the six inertial channels of the post-trial set, on swinging signals
+ *     and on a still one within the noise (where the noise hides the loops:
+ *     the turning points' costliest input); the rate by the wall clock and by
+ *     the process's CPU time (the machine may be shared).
  * Usage: bench_calib CALIB CALIB_DIR [WORKDIR] */
 #include <math.h>
 #include <stdio.h>
+#include <stdint.h>
 #include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
@@ -37,6 +39,87 @@ static int write_stream(void *arg)
     return fclose(fp) != 0;
 }
 
+/* a still input within the noise: mid-scale with Gaussian noise of 1.5 codes
+ * (a sum of four uniforms, by xorshift64*), where the noise hides the loops:
+ * the hidden stretches' chain, the costliest reading of the turning points */
+static int still(uint64_t *state)
+{
+    double u = 0;
+    for (int i = 0; i < 4; i++) {
+        *state ^= *state >> 12, *state ^= *state << 25, *state ^= *state >> 27;
+        u += (double)((*state * 0x2545F4914F6CDD1Du) >> 11) / 9007199254740992.0;
+    }
+    return 2064 + (int)lround((u - 2) * 1.5 * sqrt(3.0));
+}
+
+static const char *const names[] = {"p", "q", "r", "ax", "ay", "az"};
+static const int mux[] = {8, 9, 10, 11, 12, 13};
+static const char *const rules[2] = {"turns", "previous"};
+
+/* The curve work on the six channels' codes (frames of six), by one rule;
+ * for the still signal, the share of readings the turning points weigh by
+ * their chance of each branch (the noise hiding the loop), counted over the
+ * first 50000 frames, untimed. */
+static int curve_work(imd_calib_set *set, const int *codes, long frames, int rule, int signal)
+{
+    imd_series series[6];
+    const imd_sensor *s[6];
+    imd_err err = {0};
+    long weighed = 0, counted = 0;
+    for (int pass = signal && !rule ? 0 : 1; pass < 2; pass++) {
+        long n = pass ? frames : 50000;
+        for (int c = 0; c < 6; c++) {
+            s[c] = imd_calib_sensor(set, names[c]);
+            imd_direction_rule how = rule ? IMD_DIRECTION_PREVIOUS : IMD_DIRECTION_TURNS;
+            if (imd_series_init(&series[c], &s[c]->curve, how, IMD_CALIB_WINDOW,
+                                set->mV_per_code[mux[c]] * 1e-3 * s[c]->curve_per_volt, &err))
+                return 1;
+        }
+        struct timespec c0, c1;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+        double t0 = bench_now(), sum = 0;
+        long out_of_range = 0, popped[6] = {0};
+        for (long k = 0; k <= n; k++)
+            for (int c = 0; c < 6; c++) {
+                if (k < n)
+                    imd_series_push(&series[c], imd_calib_volts(set, mux[c], codes[k * 6 + c]) *
+                                                    s[c]->curve_per_volt);
+                else
+                    imd_series_end(&series[c]);
+                while (imd_series_ready(&series[c], k == n)) {
+                    double in, r, f;
+                    out_of_range += imd_series_pop(&series[c], &in);
+                    sum += in * s[c]->per_curve_input;
+                    if (pass)
+                        continue;
+                    double out = imd_calib_volts(set, mux[c], codes[popped[c]++ * 6 + c]) *
+                                 s[c]->curve_per_volt;
+                    if (!imd_branch_input(&s[c]->curve.branch[IMD_RISING], out, &r) &&
+                        !imd_branch_input(&s[c]->curve.branch[IMD_FALLING], out, &f))
+                        weighed += in != r && in != f && in != 0.5 * (r + f), counted++;
+                }
+            }
+        double dt = bench_now() - t0;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+        double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+        for (int c = 0; c < 6; c++)
+            imd_series_free(&series[c]);
+        if (!pass)
+            continue;
+        char label[96];
+        snprintf(label, sizeof label, "curve work only: C4.9, %s, branches by %s, inversion",
+                 signal ? "still" : "swing", rules[rule]);
+        bench_row("calib", label, (double)frames * 6.0, "readings", dt, 0);
+        printf("#   %s, %s: %.1f M readings/s of CPU time; checksum %.6g, %ld out of range "
+               "(target: 20 M readings/s)\n", signal ? "still" : "swing", rules[rule],
+               (double)frames * 6.0 / cpu / 1e6, sum, out_of_range);
+        if (signal && !rule)
+            printf("#   still: %.1f %% of the readings weighed by their chance of each branch\n",
+                   counted ? 100.0 * (double)weighed / (double)counted : 0);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -48,7 +131,6 @@ int main(int argc, char **argv)
     const char *dir = argc > 3 ? argv[3] : "/tmp";
     static const long rows[2] = {100000, 1000000};
     int bad = 0;
-    static const char *const rules[2] = {"turns", "previous"};
     for (int z = 0; z < 2; z++) {
         char stream[1024], label[96];
         snprintf(stream, sizeof stream, "%s/bench-calib.csv", dir);
@@ -79,52 +161,17 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench: %s\n", err.msg);
         return 1;
     }
-    static const char *names[] = {"p", "q", "r", "ax", "ay", "az"};
-    static const int mux[] = {8, 9, 10, 11, 12, 13};
     enum { FRAMES = 2000000 };
     int *codes = malloc(sizeof(int) * FRAMES * 6);
     if (!codes)
         return 1;
-    for (long k = 0; k < FRAMES; k++)
-        for (int c = 0; c < 6; c++)
-            codes[k * 6 + c] = swing(k, c);
-    for (int rule = 0; rule < 2; rule++) {
-        imd_series series[6];
-        imd_sensor *s[6];
-        for (int c = 0; c < 6; c++) {
-            s[c] = imd_calib_sensor(&set, names[c]);
-            if (imd_series_init(&series[c], &s[c]->curve, rule ? IMD_DIRECTION_PREVIOUS : IMD_DIRECTION_TURNS,
-                                IMD_CALIB_WINDOW, set.mV_per_code[mux[c]] * 1e-3 * s[c]->curve_per_volt,
-                                &err))
-                return 1;
-        }
-        struct timespec c0, c1;
-        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-        double t0 = bench_now(), sum = 0;
-        long out_of_range = 0;
-        for (long k = 0; k <= FRAMES; k++)
-            for (int c = 0; c < 6; c++) {
-                if (k < FRAMES)
-                    imd_series_push(&series[c], imd_calib_volts(&set, mux[c], codes[k * 6 + c]) *
-                                                    s[c]->curve_per_volt);
-                else
-                    imd_series_end(&series[c]);
-                while (imd_series_ready(&series[c], k == FRAMES)) {
-                    double in;
-                    out_of_range += imd_series_pop(&series[c], &in);
-                    sum += in * s[c]->per_curve_input;
-                }
-            }
-        double dt = bench_now() - t0;
-        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-        double cpu = (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
-        char label[96];
-        snprintf(label, sizeof label, "curve work only: C4.9, branches by %s, inversion", rules[rule]);
-        bench_row("calib", label, FRAMES * 6.0, "readings", dt, 0);
-        printf("#   %s: %.1f M readings/s of CPU time; checksum %.6g, %ld out of range (target: 20 M "
-               "readings/s)\n", rules[rule], FRAMES * 6.0 / cpu / 1e6, sum, out_of_range);
-        for (int c = 0; c < 6; c++)
-            imd_series_free(&series[c]);
+    for (int signal = 0; signal < 2; signal++) {
+        uint64_t state = 0x9E3779B97F4A7C15u;
+        for (long k = 0; k < FRAMES; k++)
+            for (int c = 0; c < 6; c++)
+                codes[k * 6 + c] = signal ? still(&state) : swing(k, c);
+        for (int rule = 0; rule < 2; rule++)
+            bad |= curve_work(&set, codes, FRAMES, rule, signal);
     }
     free(codes);
     imd_calib_free(&set);

@@ -429,12 +429,15 @@ imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule
         while (w < window || w < 2 * (NOISE_AHEAD + PLACE_BACK + SETTLE))
             w *= 2;
     s->window = w;
-    s->out = malloc(w * sizeof *s->out);
-    s->r = malloc(w * sizeof *s->r);
-    s->f = malloc(w * sizeof *s->f);
-    s->branch = malloc(w);
-    s->blind = calloc(w, 1);
-    if (!s->out || !s->r || !s->f || !s->branch || !s->blind) {
+    s->ring = rule == IMD_DIRECTION_TURNS ? 2 * w : w;
+    size_t nslots = s->ring;
+    s->out = malloc(nslots * sizeof *s->out);
+    s->r = malloc(nslots * sizeof *s->r);
+    s->f = malloc(nslots * sizeof *s->f);
+    s->rising = malloc(nslots * sizeof *s->rising);
+    s->branch = malloc(nslots);
+    s->blind = calloc(nslots, 1);
+    if (!s->out || !s->r || !s->f || !s->rising || !s->branch || !s->blind) {
         imd_series_free(s);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
@@ -454,6 +457,7 @@ void imd_series_free(imd_series *s)
     free(s->out);
     free(s->r);
     free(s->f);
+    free(s->rising);
     free(s->branch);
     free(s->blind);
     memset(s, 0, sizeof *s);
@@ -461,7 +465,7 @@ void imd_series_free(imd_series *s)
 
 static size_t slot(const imd_series *s, uint64_t k)
 {
-    return (size_t)(k & (s->window - 1));
+    return (size_t)(k & (s->ring - 1));
 }
 
 static double midpoint(const imd_series *s, uint64_t k)
@@ -1023,4 +1027,134 @@ void imd_series_end(imd_series *s)
     if (p <= k)
         label(s, !s->direction, p, p, k);
     judge_segment(s, s->seg_k, k + 1);
+}
+
+/* Where the noise hides the loop no reading shows its branch, but its
+ * neighbours may, together (docs/calib.md, step 6): the input's direction
+ * holds a branch for a run of readings, so that m = x + s w/2 + noise (x the
+ * input, s = +-1 the branch, w the loop's width) sits a half width above or
+ * below the input's level for the whole run.  The branch is read as a
+ * two-state Markov chain, changing with a chance rho from one reading to the
+ * next.  Its moments over the hidden readings give both of its unknowns:
+ * with z = m less m's moving average (the level: 2 HIDDEN_LEVEL + 1
+ * readings),
+ *   cov(z[i], z[i+1]) = (w/2)^2 a,  var z = (w/2)^2 + sigma^2,  a = 1 - 2 rho.
+ * Each reading's chance of the rising branch follows from the chain's
+ * forward and backward passes over its neighbours, its own reading left
+ * out: its own noise must not choose its branch, or the channel is smoothed
+ * (and kinfit reads the sensors' noise from calib's output).  The input is
+ * the branches weighed by that chance.  Near rho = 0.5 the chance is a half
+ * (the mean of both); above it the branch alternates, as a still input's
+ * own white noise makes it (two reversals in three readings).
+ *
+ * Where z's lag-1 less lag-2 covariance over (w/2)^2 exceeds a (1 - a), which
+ * no Markov chain can, by more than HIDDEN_MISFIT (a swing of a few
+ * readings' period, whose turns the zigzag took for the noise's), the model
+ * does not hold and the readings keep the mean of both branches.  The chain
+ * runs over spans of HIDDEN_SPAN readings about blocks of HIDDEN_BLOCK,
+ * within what the ring keeps. */
+enum {
+    HIDDEN_BLOCK = 384,
+    HIDDEN_BEFORE = 128,
+    HIDDEN_SPAN = 640,
+    HIDDEN_LEVEL = 30,
+    HIDDEN_MOMENTS = 5 /* hidden readings (and pairs of them) the moments need */
+};
+static const double HIDDEN_SIGMAS = 1.25, HIDDEN_RHO_LEAST = 0.01, HIDDEN_MISFIT = 0.15,
+                    HIDDEN_LOG_MOST = 50;
+
+/* The chances of the rising branch for the readings from k on (HIDDEN_BLOCK,
+ * fewer at the record's end), into s->rising; a half where the model fails. */
+static void hidden_block(imd_series *s, uint64_t k)
+{
+    uint64_t a = k > HIDDEN_BEFORE ? k - HIDDEN_BEFORE : 0;
+    if (s->pushed > s->ring && a < s->pushed - s->ring)
+        a = s->pushed - s->ring;
+    uint64_t z = a + HIDDEN_SPAN < s->pushed ? a + HIDDEN_SPAN : s->pushed;
+    uint64_t end = k + HIDDEN_BLOCK < z ? k + HIDDEN_BLOCK : z;
+    s->hidden_end = end;
+    for (uint64_t i = k; i < end; i++)
+        s->rising[slot(s, i)] = 0.5;
+    int n = (int)(z - a);
+    double mid[HIDDEN_SPAN], dev[HIDDEN_SPAN], hw[HIDDEN_SPAN], lambda[HIDDEN_SPAN],
+        pred[HIDDEN_SPAN];
+    signed char sgn[HIDDEN_SPAN];
+    unsigned char use[HIDDEN_SPAN] = {0}; /* (cppcheck cannot see n > 0) */
+    /* each reading's m, half loop and side (-1: the rising branch reads
+     * lower, m below the input there) */
+    for (int q = 0; q < n; q++) {
+        size_t i = slot(s, a + (uint64_t)q);
+        double r = s->r[i], f = s->f[i];
+        use[q] = !isnan(r) && !isnan(f);
+        mid[q] = use[q] ? 0.5 * (r + f) : 0;
+        hw[q] = use[q] ? 0.5 * fabs(r - f) : 0;
+        sgn[q] = r > f ? -1 : 1;
+    }
+    /* z: m less its moving average about it (0 where m has no value) */
+    double sum = 0;
+    int cnt = 0;
+    for (int q = 0; q < n + HIDDEN_LEVEL; q++) {
+        int in = q, out = q - 2 * HIDDEN_LEVEL - 1, c = q - HIDDEN_LEVEL;
+        if (in < n && use[in])
+            sum += mid[in], cnt++;
+        if (out >= 0 && use[out])
+            sum -= mid[out], cnt--;
+        if (c >= 0)
+            dev[c] = use[c] ? mid[c] - sum / cnt : 0;
+    }
+    /* the moments over the hidden readings */
+    double w2 = 0, z2 = 0, c1 = 0, c2 = 0;
+    int nh = 0, n1 = 0, n2 = 0;
+    for (int q = 0; q < n; q++) {
+        use[q] = use[q] && s->blind[slot(s, a + (uint64_t)q)];
+        if (!use[q])
+            continue;
+        w2 += hw[q] * hw[q], z2 += dev[q] * dev[q], nh++;
+        if (q >= 1 && use[q - 1])
+            c1 += dev[q] * dev[q - 1], n1++;
+        if (q >= 2 && use[q - 2])
+            c2 += dev[q] * dev[q - 2], n2++;
+    }
+    if (nh < HIDDEN_MOMENTS || n1 < HIDDEN_MOMENTS || n2 < HIDDEN_MOMENTS || !(w2 > 0))
+        return; /* (too few to read, or the loop closed there) */
+    w2 /= nh, z2 /= nh, c1 /= n1, c2 /= n2;
+    double corr = c1 / w2, rho = 0.5 * (1 - corr);
+    if ((c1 - c2) / w2 > corr * (1 - corr) + HIDDEN_MISFIT)
+        return;
+    rho = fmin(fmax(rho, HIDDEN_RHO_LEAST), 1 - HIDDEN_RHO_LEAST);
+    double least = s->step_in / sqrt(12.0), var = z2 - w2;
+    double sigma = HIDDEN_SIGMAS * (var > least * least ? sqrt(var) : least);
+    if (!(sigma > 0))
+        return; /* (no noise and no converter step: nothing to weigh by) */
+    /* each reading's likelihood ratio, rising to falling, on its own */
+    for (int q = 0; q < n; q++) {
+        double llr = 2 * sgn[q] * dev[q] * hw[q] / (sigma * sigma);
+        lambda[q] = exp(fmin(fmax(llr, -HIDDEN_LOG_MOST), HIDDEN_LOG_MOST)); /* (1: no m) */
+    }
+    /* forward: the chance of rising from the readings before q */
+    double fwd = 0.5;
+    for (int q = 0; q < n; q++) {
+        pred[q] = q ? fwd * (1 - rho) + (1 - fwd) * rho : 0.5;
+        fwd = pred[q] * lambda[q] / (pred[q] * lambda[q] + 1 - pred[q]);
+    }
+    /* backward: from the readings after q, joined with the forward one */
+    double back = 0.5;
+    for (int q = n - 1; q >= 0; q--) {
+        uint64_t i = a + (uint64_t)q;
+        if (i >= k && i < end) {
+            double up = pred[q] * back, down = (1 - pred[q]) * (1 - back);
+            s->rising[slot(s, i)] = up / (up + down);
+        }
+        double e = lambda[q] * back / (lambda[q] * back + 1 - back);
+        back = e * (1 - rho) + (1 - e) * rho;
+    }
+}
+
+double imd_series_hidden(imd_series *s, uint64_t k)
+{
+    if (k >= s->hidden_end)
+        hidden_block(s, k);
+    size_t i = slot(s, k);
+    double pr = s->rising[i];
+    return pr * s->r[i] + (1 - pr) * s->f[i];
 }

@@ -95,21 +95,29 @@ typedef enum imd_direction_rule {
  * the record goes, or a converter step or two); the turn is then placed near
  * the extreme and the readings from there on take the other branch.  Where
  * the noise hides the loop (the threshold wider than it, and the input
- * making no swing of its own), the readings take the mean of both branches.
+ * making no swing of its own), each reading weighs both branches by its
+ * chance of each, read from its neighbours' readings by a two-state Markov
+ * chain over the branch (the mean of both where the chain does not fit).
  * Decisions wait for a lookahead window: a reading is final `window - 1`
- * readings later, and memory is the window's, whatever the record's length. */
+ * readings later, and memory is twice the window's, whatever the record's
+ * length. */
 #define IMD_SERIES_ORDERS 7
 
 typedef struct imd_series {
     const imd_curve *curve;
     imd_direction_rule rule;
     imd_hysteresis seed;  /* IMD_DIRECTION_PREVIOUS */
-    size_t window;        /* a power of 2; 1 for the seed's rule */
+    size_t window;        /* the readings a decision waits for: a power of 2; 1 for the seed's
+                             rule */
+    size_t ring;          /* the readings kept: twice the window (the chain over hidden
+                             readings looks back past the oldest one not yet taken); 1 */
     double *out;          /* each reading's output (NAN: none) */
     double *r, *f;        /* it on the rising and the falling branch (NAN: outside); for
                              IMD_DIRECTION_PREVIOUS, r is the seed's answer */
     signed char *branch;  /* IMD_RISING, IMD_FALLING, or -1: not known (the mean of both) */
-    unsigned char *blind; /* 1: the noise hides the loop there: the mean of both branches */
+    unsigned char *blind; /* 1: the noise hides the loop there: both branches weighed */
+    double *rising;       /* there, the chance of the rising branch (imd_series_hidden) */
+    uint64_t hidden_end;  /* the readings before it have their chance */
     uint64_t pushed, judged, popped;
     int direction;        /* of the open segment; -1 before the first turn */
     int have_m;           /* a value of m has been judged */
@@ -149,11 +157,16 @@ static inline int imd_series_ready(const imd_series *s, int end)
     return end || s->pushed - s->popped >= s->window;
 }
 
+/* The input of hidden reading k (both branches hold its output): each
+ * branch weighed by its chance from the neighbours' readings. */
+double imd_series_hidden(imd_series *s, uint64_t k);
+
 /* Take it: its input (NAN when none, or outside its branch); returns 0, or 1
  * when the reading had an output but it lies outside the branch (flag R). */
 static inline int imd_series_pop(imd_series *s, double *in)
 {
-    size_t i = (size_t)(s->popped++ & (s->window - 1));
+    uint64_t k = s->popped++;
+    size_t i = (size_t)(k & (s->ring - 1));
     if (isnan(s->out[i])) {
         *in = NAN;
         return 0;
@@ -164,9 +177,13 @@ static inline int imd_series_pop(imd_series *s, double *in)
         return isnan(r);
     }
     f = s->f[i];
-    /* (where the noise hides the loop, the mean of both branches where both
-     * hold the output; the branch found where only one does) */
-    int b = s->blind[i] && !isnan(r) && !isnan(f) ? -1 : s->branch[i];
+    /* (where the noise hides the loop, both branches weighed where both hold
+     * the output; the branch found where only one does) */
+    if (s->blind[i] && !isnan(r) && !isnan(f)) {
+        *in = imd_series_hidden(s, k);
+        return 0;
+    }
+    signed char b = s->branch[i];
     *in = b == IMD_RISING ? r : b == IMD_FALLING ? f : isnan(r) || isnan(f) ? NAN : 0.5 * (r + f);
     return isnan(*in);
 }

@@ -37,8 +37,9 @@ static const char *const chname[NCH] = {"p", "q", "r", "ax", "ay", "az"};
 
 typedef struct result {
     double floor, seed, turns; /* rms errors, in the curve's input units */
-    long n, wrong[3];   /* readings; on the other branch than synth's by the seed's rule and by
-                           turns, and by turns on the mean of both (where they differ) */
+    long n, wrong[4];   /* readings; on the other branch than synth's by the seed's rule and by
+                           turns; by turns on neither (where they differ), and of those on the
+                           mean of both (the others weighed by their chance of each branch) */
     double ms_wrong[2]; /* mean squares on the seed's rule's wrong readings: the floor's, its */
 } result;
 
@@ -49,7 +50,7 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
                     const motion_case *mc, double noise_mV, int input_noise, result r[NCH])
 {
     double sum[NCH][3] = {{0}}, ms_wrong[NCH][2] = {{0}};
-    long n[NCH] = {0}, wrong[NCH][3] = {{0}};
+    long n[NCH] = {0}, wrong[NCH][4] = {{0}};
     imd_err err = {0};
     for (int seed = 1; seed <= NSEEDS; seed++) {
         imd_synth_config cfg;
@@ -127,6 +128,7 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
                 }
                 wrong[c][1] += v[2][i] == v[3][i];
                 wrong[c][2] += v[2][i] != v[3][i] && v[2][i] != v[0][i];
+                wrong[c][3] += v[2][i] == 0.5 * (v[0][i] + v[3][i]);
             }
             for (int k = 0; k < 4; k++)
                 free(v[k]);
@@ -141,7 +143,7 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
         r[c].seed = sqrt(sum[c][1] / (double)n[c]);
         r[c].turns = sqrt(sum[c][2] / (double)n[c]);
         r[c].n = n[c];
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 4; k++)
             r[c].wrong[k] = wrong[c][k];
         for (int k = 0; k < 2; k++)
             r[c].ms_wrong[k] = wrong[c][0] ? ms_wrong[c][k] / (double)wrong[c][0] : 0;
@@ -194,15 +196,15 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * met"): how many each rule put on the other branch than synth's, and on
      * ay, where the seed's rule did, the floor's mean square and its own */
     printf("readings of the three seeds on the other branch than synth's, by the seed's rule and by"
-           " turns, by turns on the mean of both, of n; on ay's by the seed's rule, the mean square"
-           " (g^2) of the floor and of the seed's rule\n");
+           " turns, by turns on neither branch and of those on the mean of both, of n; on ay's by"
+           " the seed's rule, the mean square (g^2) of the floor and of the seed's rule\n");
     for (int mi = 0; mi < NMOTIONS; mi++)
         for (int ni = 0; ni < NNOISES; ni++) {
             const result *r = all[mi][ni];
             printf("%s %.1f:", motions[mi].name, noises_mV[ni]);
             for (int c = 0; c < NCH; c++)
-                printf(" %s %ld %ld %ld %ld", chname[c], r[c].wrong[0], r[c].wrong[1], r[c].wrong[2],
-                       r[c].n);
+                printf(" %s %ld %ld %ld %ld %ld", chname[c], r[c].wrong[0], r[c].wrong[1],
+                       r[c].wrong[2], r[c].wrong[3], r[c].n);
             printf("; ay %.3g %.3g\n", r[4].ms_wrong[0], r[4].ms_wrong[1]);
         }
     /* the bounds: as measured (docs/calib.md), with a little room; the goals'
@@ -216,11 +218,13 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * az 2.28; az 1.39 and 1.17 of the seed's rule's error); the counts, r's
      * and az's worst over the floor and ay's over the seed's rule on the
      * placement by third differences alone, before the quadratic (64 and 62
-     * cases; r 2.86, az 1.84; ay 1.07) */
+     * cases; r 2.86, az 1.84; ay 1.07); the counts and r's worst over the
+     * floor on the mean of both branches where the noise hides the loop, before
+     * the chain over the hidden readings (66 and 65 cases; r 2.52, az 1.64) */
     if (!input_noise) {
-        CHECK(met[0] >= 66);
-        CHECK(met[1] >= 65);
-        static const double most[NCH] = {1.6, 1.55, 2.7, 2.05, 1.1, 1.75};
+        CHECK(met[0] >= 69);
+        CHECK(met[1] >= 66);
+        static const double most[NCH] = {1.6, 1.55, 2.5, 2.05, 1.1, 1.6};
         static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.06, 1.0};
         for (int c = 0; c < NCH; c++) {
             CHECK(worst[c] <= most[c]);
@@ -364,26 +368,41 @@ static void test_edges(const imd_curve *c)
     CHECK_INT(wrong, 0);
 }
 
-/* Where the noise hides the loop: the x gyro held at 50 deg/s, its branch
- * switched at random reading by reading (the input's own noise, as in
- * synth's model), and noise at the converter of twice the loop's width.  No
- * rule can tell the branch there; the readings take the mean of both
- * branches, unbiased, with less rms error than the seed's rule. */
-static void test_hidden(const imd_curve *c)
+/* The x gyro held at 50 deg/s for N readings: its branch changing with a
+ * chance `change` from one reading to the next (0.5: at random, reading by
+ * reading), noise at the converter of `noise` times the loop's width, the
+ * output quantised to steps of 1.218 mV; `rising` (unless NULL) the truth:
+ * 1 on the rising branch. */
+static void held(const imd_curve *c, unsigned long seed, double change, double noise,
+                 double *out, int *rising)
 {
-    static double out[N], in[N], seed[N];
-    static int outside[N];
     double lo, hi;
     imd_branch_output(&c->branch[IMD_RISING], 50, &lo);
     imd_branch_output(&c->branch[IMD_FALLING], 50, &hi);
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    gsl_rng_set(rng, 13);
+    gsl_rng_set(rng, seed);
+    int up = 1;
     for (int i = 0; i < N; i++) {
-        double o = gsl_rng_uniform(rng) < 0.5 ? lo : hi;
-        o += gsl_ran_gaussian(rng, 2 * fabs(hi - lo));
+        up ^= gsl_rng_uniform(rng) < change;
+        if (rising)
+            rising[i] = up;
+        double o = (up ? lo : hi) + gsl_ran_gaussian(rng, noise * fabs(hi - lo));
         out[i] = round(o / 1.218) * 1.218;
     }
     gsl_rng_free(rng);
+}
+
+/* Where the noise hides the loop: the branch switched at random reading by
+ * reading (the input's own noise, as in synth's model), and noise at the
+ * converter of twice the loop's width.  No rule can tell the branch there,
+ * nor the neighbours (the chain over the hidden readings finds no run of a
+ * branch: a chance of switching of a half); the readings take the mean of
+ * both branches, unbiased, with less rms error than the seed's rule. */
+static void test_hidden(const imd_curve *c)
+{
+    static double out[N], in[N], seed[N];
+    static int outside[N];
+    held(c, 13, 0.5, 2, out, NULL);
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
     run(c, IMD_DIRECTION_PREVIOUS, out, N, seed, outside);
     int mean = 0;
@@ -397,13 +416,97 @@ static void test_hidden(const imd_curve *c)
         e_seed += (seed[i] - 50) * (seed[i] - 50);
         bias += in[i] - 50;
     }
-    /* measured: 286 readings of 600 on the mean (the others where the zigzag's
-     * segments are too short or not judged hidden); rms 6.31 deg/s against the
-     * seed's rule's 7.12 (with the seed's rule's branch where hidden, as
-     * before: none on the mean, 6.80 deg/s); mean error 0.26 deg/s */
+    /* measured: 335 readings of 600 on the mean (the others where the zigzag's
+     * segments are too short or not judged hidden); rms 6.21 deg/s against the
+     * seed's rule's 7.04; mean error 0.28 deg/s */
+    printf("hidden: %d of %d readings on the mean; rms %.3f deg/s against the seed's rule's %.3f;"
+           " mean error %.3f deg/s\n", mean, N, sqrt(e_turns / N), sqrt(e_seed / N), bias / N);
     CHECK(mean >= 250);
     CHECK(e_turns < 0.85 * e_seed);
     CHECK(fabs(bias / N) < 0.4);
+}
+
+/* Where the noise hides the loop but the branch holds for runs of readings
+ * (an input still within the noise, turning now and then): the branch
+ * changing with a chance of 0.05 from one reading to the next, noise at the
+ * converter of 0.35 of the loop's width (about 0.7 of its half width in m:
+ * the z gyro's at 1.5 mV).  The neighbours' readings together tell the
+ * branch that no reading shows: on the readings judged hidden, those
+ * weighed by their chance of each branch come closer to the input than the
+ * mean of both would, and no more biased. */
+static void test_hidden_runs(const imd_curve *c)
+{
+    static double out[N], in[N];
+    static int outside[N], rising[N];
+    held(c, 29, 0.05, 0.35, out, rising);
+    run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    int weighed = 0, n_up = 0;
+    double e_turns = 0, e_mean = 0, bias = 0, bias_mean = 0, chance_up = 0, chance_down = 0;
+    for (int i = 0; i < N; i++) {
+        double a, b;
+        imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
+        imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
+        if (in[i] == a || in[i] == b)
+            continue; /* on a branch: a segment the zigzag did not judge hidden */
+        weighed++;
+        /* the chance of the rising branch the reading was given */
+        double chance = (in[i] - b) / (a - b);
+        n_up += rising[i];
+        *(rising[i] ? &chance_up : &chance_down) += chance;
+        e_turns += (in[i] - 50) * (in[i] - 50);
+        e_mean += (0.5 * (a + b) - 50) * (0.5 * (a + b) - 50);
+        bias += in[i] - 50;
+        bias_mean += 0.5 * (a + b) - 50;
+    }
+    chance_up /= n_up;
+    chance_down /= weighed - n_up;
+    /* measured: 471 readings of 600 weighed (the others on a branch); there
+     * rms 1.310 deg/s against the mean of both's 1.804; mean error 0.033
+     * deg/s against 0.083; the mean chance of rising 0.84 on the rising
+     * readings, 0.14 on the falling ones */
+    printf("hidden runs: %d of %d readings weighed; there rms %.3f deg/s against the mean of both's"
+           " %.3f; mean error %.3f deg/s against %.3f; chance of rising %.3f on the rising, %.3f on"
+           " the falling\n", weighed, N, sqrt(e_turns / weighed), sqrt(e_mean / weighed),
+           bias / weighed, bias_mean / weighed, chance_up, chance_down);
+    CHECK(weighed >= 400);
+    CHECK(chance_up > 0.6 && chance_down < 0.4);
+    CHECK(e_turns < 0.8 * 0.8 * e_mean);
+    CHECK(fabs(bias) <= fabs(bias_mean) + 0.1 * weighed);
+}
+
+/* A curve without a loop (both branches the same: where a loop closes):
+ * every reading hidden by the noise has no half loop to read its branch by;
+ * the readings are the curve's inversion, none lost to the chain. */
+static void test_hidden_closed(void)
+{
+    char text[4096];
+    size_t at = (size_t)snprintf(text, sizeof text, "step,table_rate_deg_s,gyro_output_mV\n");
+    for (int k = 0; k <= 24; k++) /* up, then down over the same points */
+        at += (size_t)snprintf(text + at, sizeof text - at, "%d,%d,%d\n", k + 1,
+                               k <= 12 ? -600 + 100 * k : 600 - 100 * (k - 12),
+                               k <= 12 ? 3600 - 600 * k : -3600 + 600 * (k - 12));
+    imd_curve c;
+    imd_err err = {0};
+    CHECK_INT(imd_curve_read(&c, imd_test_file("imd_test_closed.csv", text), &err), IMD_OK);
+    if (err.status)
+        return;
+    static double out[N], in[N];
+    static int outside[N];
+    held(&c, 31, 0.05, 0, out, NULL);
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 31);
+    for (int i = 0; i < N; i++)
+        out[i] = round((out[i] + gsl_ran_gaussian(rng, 5)) / 1.218) * 1.218;
+    gsl_rng_free(rng);
+    run(&c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    int differ = 0;
+    for (int i = 0; i < N; i++) {
+        double want;
+        imd_branch_input(&c.branch[IMD_RISING], out[i], &want);
+        differ += !(fabs(in[i] - want) <= 1e-9 * (1 + fabs(want)));
+    }
+    CHECK_INT(differ, 0);
+    imd_curve_free(&c);
 }
 
 int main(void)
@@ -428,6 +531,8 @@ int main(void)
 
     test_edges(&imd_calib_sensor(&set, "p")->curve);
     test_hidden(&imd_calib_sensor(&set, "p")->curve);
+    test_hidden_runs(&imd_calib_sensor(&set, "p")->curve);
+    test_hidden_closed();
     test_table(&set, &layout, &drop, 0);
     test_table(&set, &layout, &drop, 1);
     imd_calib_free(&set);
