@@ -397,8 +397,23 @@ enum {
     PLACE_MARGIN = 4,   /* readings either side of the candidates that judge them */
     SETTLE = PLACE_REACH + PLACE_MARGIN,
     HIDDEN_LEAST = 4,   /* readings a segment needs to be judged hidden by the noise */
-    PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3
+    PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3,
+    /* the chain over the hidden readings (chain_block()): its blocks, the
+     * readings of its span before a block, the span, the level's half width,
+     * and the hidden readings (and pairs of them) its moments need */
+    CHAIN_BLOCK = 384,
+    CHAIN_BEFORE = 128,
+    CHAIN_SPAN = 640,
+    CHAIN_LEVEL = 30,
+    CHAIN_MOMENTS = 5,
+    /* the least window: the span's readings from a block's first on, twice
+     * over, so that they are judged and their segments closed (hidden or
+     * not) whatever the window beyond it, but for a plateau of hundreds of
+     * readings */
+    WINDOW_LEAST = 2 * (CHAIN_SPAN - CHAIN_BEFORE)
 };
+static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 0.15,
+                    CHAIN_LOG_MOST = 50;
 /* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
  * less, to 4 sigma, where 0.8 of the loop's width is less (a turn the input
  * makes within the noise still moves m by the loop's width: it must be seen);
@@ -426,7 +441,7 @@ imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule
     imd_hysteresis_init(&s->seed);
     size_t w = 1;
     if (rule == IMD_DIRECTION_TURNS)
-        while (w < window || w < 2 * (NOISE_AHEAD + PLACE_BACK + SETTLE))
+        while (w < window || w < WINDOW_LEAST)
             w *= 2;
     s->window = w;
     s->ring = rule == IMD_DIRECTION_TURNS ? 2 * w : w;
@@ -600,11 +615,17 @@ static inline double place_term(const double *x, const double *sgn, int q, doubl
     return t;
 }
 
-/* The noise of m, no less than the quantisation's (a step over root 12): what
- * the placement's tests take the noise alone to leave. */
+/* The quantisation's noise: a converter step over root 12. */
+static double quant_sigma(const imd_series *s)
+{
+    return s->step_in / sqrt(12.0);
+}
+
+/* The noise of m, no less than the quantisation's: what the placement's
+ * tests take the noise alone to leave. */
 static double place_sigma(const imd_series *s)
 {
-    double q = s->step_in / sqrt(12.0);
+    double q = quant_sigma(s);
     return s->sigma > q ? s->sigma : q;
 }
 
@@ -1036,7 +1057,7 @@ void imd_series_end(imd_series *s)
  * below the input's level for the whole run.  The branch is read as a
  * two-state Markov chain, changing with a chance rho from one reading to the
  * next.  Its moments over the hidden readings give both of its unknowns:
- * with z = m less m's moving average (the level: 2 HIDDEN_LEVEL + 1
+ * with z = m less m's moving average (the level: 2 CHAIN_LEVEL + 1
  * readings),
  *   cov(z[i], z[i+1]) = (w/2)^2 a,  var z = (w/2)^2 + sigma^2,  a = 1 - 2 rho.
  * Each reading's chance of the rising branch follows from the chain's
@@ -1048,42 +1069,35 @@ void imd_series_end(imd_series *s)
  * own white noise makes it (two reversals in three readings).
  *
  * Where z's lag-1 less lag-2 covariance over (w/2)^2 exceeds a (1 - a), which
- * no Markov chain can, by more than HIDDEN_MISFIT (a swing of a few
+ * no Markov chain can, by more than CHAIN_MISFIT (a swing of a few
  * readings' period, whose turns the zigzag took for the noise's), the model
  * does not hold and the readings keep the mean of both branches.  The chain
- * runs over spans of HIDDEN_SPAN readings about blocks of HIDDEN_BLOCK,
+ * runs over spans of CHAIN_SPAN readings about blocks of CHAIN_BLOCK,
  * within what the ring keeps. */
-enum {
-    HIDDEN_BLOCK = 384,
-    HIDDEN_BEFORE = 128,
-    HIDDEN_SPAN = 640,
-    HIDDEN_LEVEL = 30,
-    HIDDEN_MOMENTS = 5 /* hidden readings (and pairs of them) the moments need */
-};
-static const double HIDDEN_SIGMAS = 1.25, HIDDEN_RHO_LEAST = 0.01, HIDDEN_MISFIT = 0.15,
-                    HIDDEN_LOG_MOST = 50;
 
-/* The chances of the rising branch for the readings from k on (HIDDEN_BLOCK,
+/* The chances of the rising branch for the readings from k on (CHAIN_BLOCK,
  * fewer at the record's end), into s->rising; a half where the model fails. */
-static void hidden_block(imd_series *s, uint64_t k)
+static void chain_block(imd_series *s, uint64_t k)
 {
-    uint64_t a = k > HIDDEN_BEFORE ? k - HIDDEN_BEFORE : 0;
-    if (s->pushed > s->ring && a < s->pushed - s->ring)
-        a = s->pushed - s->ring;
-    uint64_t z = a + HIDDEN_SPAN < s->pushed ? a + HIDDEN_SPAN : s->pushed;
-    uint64_t end = k + HIDDEN_BLOCK < z ? k + HIDDEN_BLOCK : z;
+    /* the span [lo, hi): within the ring, and judged (hidden or not) */
+    uint64_t lo = k > CHAIN_BEFORE ? k - CHAIN_BEFORE : 0;
+    if (s->pushed > s->ring && lo < s->pushed - s->ring)
+        lo = s->pushed - s->ring;
+    uint64_t hi = lo + CHAIN_SPAN < s->judged ? lo + CHAIN_SPAN : s->judged;
+    uint64_t end = k + CHAIN_BLOCK < hi ? k + CHAIN_BLOCK : hi;
+    if (end <= k)
+        end = k + 1; /* (k itself is judged: it is being taken) */
     s->hidden_end = end;
     for (uint64_t i = k; i < end; i++)
         s->rising[slot(s, i)] = 0.5;
-    int n = (int)(z - a);
-    double mid[HIDDEN_SPAN], dev[HIDDEN_SPAN], hw[HIDDEN_SPAN], lambda[HIDDEN_SPAN],
-        pred[HIDDEN_SPAN];
-    signed char sgn[HIDDEN_SPAN];
-    unsigned char use[HIDDEN_SPAN] = {0}; /* (cppcheck cannot see n > 0) */
-    /* each reading's m, half loop and side (-1: the rising branch reads
-     * lower, m below the input there) */
+    int n = (int)(hi - lo);
+    double mid[CHAIN_SPAN], z[CHAIN_SPAN], hw[CHAIN_SPAN], lambda[CHAIN_SPAN], pred[CHAIN_SPAN];
+    signed char sgn[CHAIN_SPAN];
+    unsigned char use[CHAIN_SPAN] = {0}; /* (cppcheck cannot see n > 0) */
+    /* each reading's m, half loop and side: -1 where the rising branch's
+     * output is the lower at a given input (m below the input on it) */
     for (int q = 0; q < n; q++) {
-        size_t i = slot(s, a + (uint64_t)q);
+        size_t i = slot(s, lo + (uint64_t)q);
         double r = s->r[i], f = s->f[i];
         use[q] = !isnan(r) && !isnan(f);
         mid[q] = use[q] ? 0.5 * (r + f) : 0;
@@ -1093,43 +1107,43 @@ static void hidden_block(imd_series *s, uint64_t k)
     /* z: m less its moving average about it (0 where m has no value) */
     double sum = 0;
     int cnt = 0;
-    for (int q = 0; q < n + HIDDEN_LEVEL; q++) {
-        int in = q, out = q - 2 * HIDDEN_LEVEL - 1, c = q - HIDDEN_LEVEL;
+    for (int q = 0; q < n + CHAIN_LEVEL; q++) {
+        int in = q, out = q - 2 * CHAIN_LEVEL - 1, c = q - CHAIN_LEVEL;
         if (in < n && use[in])
             sum += mid[in], cnt++;
         if (out >= 0 && use[out])
             sum -= mid[out], cnt--;
         if (c >= 0)
-            dev[c] = use[c] ? mid[c] - sum / cnt : 0;
+            z[c] = use[c] ? mid[c] - sum / cnt : 0;
     }
     /* the moments over the hidden readings */
     double w2 = 0, z2 = 0, c1 = 0, c2 = 0;
     int nh = 0, n1 = 0, n2 = 0;
     for (int q = 0; q < n; q++) {
-        use[q] = use[q] && s->blind[slot(s, a + (uint64_t)q)];
+        use[q] = use[q] && s->blind[slot(s, lo + (uint64_t)q)];
         if (!use[q])
             continue;
-        w2 += hw[q] * hw[q], z2 += dev[q] * dev[q], nh++;
+        w2 += hw[q] * hw[q], z2 += z[q] * z[q], nh++;
         if (q >= 1 && use[q - 1])
-            c1 += dev[q] * dev[q - 1], n1++;
+            c1 += z[q] * z[q - 1], n1++;
         if (q >= 2 && use[q - 2])
-            c2 += dev[q] * dev[q - 2], n2++;
+            c2 += z[q] * z[q - 2], n2++;
     }
-    if (nh < HIDDEN_MOMENTS || n1 < HIDDEN_MOMENTS || n2 < HIDDEN_MOMENTS || !(w2 > 0))
+    if (nh < CHAIN_MOMENTS || n1 < CHAIN_MOMENTS || n2 < CHAIN_MOMENTS || !(w2 > 0))
         return; /* (too few to read, or the loop closed there) */
     w2 /= nh, z2 /= nh, c1 /= n1, c2 /= n2;
-    double corr = c1 / w2, rho = 0.5 * (1 - corr);
-    if ((c1 - c2) / w2 > corr * (1 - corr) + HIDDEN_MISFIT)
+    double a = c1 / w2, rho = 0.5 * (1 - a);
+    if ((c1 - c2) / w2 > a * (1 - a) + CHAIN_MISFIT)
         return;
-    rho = fmin(fmax(rho, HIDDEN_RHO_LEAST), 1 - HIDDEN_RHO_LEAST);
-    double least = s->step_in / sqrt(12.0), var = z2 - w2;
-    double sigma = HIDDEN_SIGMAS * (var > least * least ? sqrt(var) : least);
+    rho = fmin(fmax(rho, CHAIN_RHO_LEAST), 1 - CHAIN_RHO_LEAST);
+    double least = quant_sigma(s), var = z2 - w2;
+    double sigma = CHAIN_SIGMAS * (var > least * least ? sqrt(var) : least);
     if (!(sigma > 0))
         return; /* (no noise and no converter step: nothing to weigh by) */
     /* each reading's likelihood ratio, rising to falling, on its own */
     for (int q = 0; q < n; q++) {
-        double llr = 2 * sgn[q] * dev[q] * hw[q] / (sigma * sigma);
-        lambda[q] = exp(fmin(fmax(llr, -HIDDEN_LOG_MOST), HIDDEN_LOG_MOST)); /* (1: no m) */
+        double llr = 2 * sgn[q] * z[q] * hw[q] / (sigma * sigma);
+        lambda[q] = exp(fmin(fmax(llr, -CHAIN_LOG_MOST), CHAIN_LOG_MOST)); /* (1: no m) */
     }
     /* forward: the chance of rising from the readings before q */
     double fwd = 0.5;
@@ -1137,10 +1151,11 @@ static void hidden_block(imd_series *s, uint64_t k)
         pred[q] = q ? fwd * (1 - rho) + (1 - fwd) * rho : 0.5;
         fwd = pred[q] * lambda[q] / (pred[q] * lambda[q] + 1 - pred[q]);
     }
-    /* backward: from the readings after q, joined with the forward one */
+    /* backward: from the readings after q, joined with the forward one
+     * (q's own reading in neither) */
     double back = 0.5;
     for (int q = n - 1; q >= 0; q--) {
-        uint64_t i = a + (uint64_t)q;
+        uint64_t i = lo + (uint64_t)q;
         if (i >= k && i < end) {
             double up = pred[q] * back, down = (1 - pred[q]) * (1 - back);
             s->rising[slot(s, i)] = up / (up + down);
@@ -1153,7 +1168,7 @@ static void hidden_block(imd_series *s, uint64_t k)
 double imd_series_hidden(imd_series *s, uint64_t k)
 {
     if (k >= s->hidden_end)
-        hidden_block(s, k);
+        chain_block(s, k);
     size_t i = slot(s, k);
     double pr = s->rising[i];
     return pr * s->r[i] + (1 - pr) * s->f[i];

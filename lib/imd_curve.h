@@ -158,7 +158,8 @@ static inline int imd_series_ready(const imd_series *s, int end)
 }
 
 /* The input of hidden reading k (both branches hold its output): each
- * branch weighed by its chance from the neighbours' readings. */
+ * branch weighed by its chance from the neighbours' readings.  Internal to
+ * imd_series_pop (k the reading being taken, in order): not for callers. */
 double imd_series_hidden(imd_series *s, uint64_t k);
 
 /* Take it: its input (NAN when none, or outside its branch); returns 0, or 1

@@ -244,12 +244,12 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
 /* ---- the edge cases, on the shipped x gyro ---------------------------------------------- */
 
 /* Push outputs (NAN: no reading) through a series to its end; the inputs. */
-static void run(const imd_curve *c, imd_direction_rule rule, const double *out, int n, double *in,
-                int *outside)
+static void run_window(const imd_curve *c, imd_direction_rule rule, size_t window, const double *out,
+                       int n, double *in, int *outside)
 {
     imd_series s;
     imd_err err = {0};
-    CHECK_INT(imd_series_init(&s, c, rule, 0, 1.218, &err), IMD_OK);
+    CHECK_INT(imd_series_init(&s, c, rule, window, 1.218, &err), IMD_OK);
     int got = 0;
     for (int i = 0; i <= n; i++) {
         if (i < n)
@@ -263,6 +263,13 @@ static void run(const imd_curve *c, imd_direction_rule rule, const double *out, 
     }
     CHECK_INT(got, n);
     imd_series_free(&s);
+}
+
+/* The same with the least window the rule takes. */
+static void run(const imd_curve *c, imd_direction_rule rule, const double *out, int n, double *in,
+                int *outside)
+{
+    run_window(c, rule, 0, out, n, in, outside);
 }
 
 enum { N = 600 };
@@ -368,13 +375,13 @@ static void test_edges(const imd_curve *c)
     CHECK_INT(wrong, 0);
 }
 
-/* The x gyro held at 50 deg/s for N readings: its branch changing with a
+/* The x gyro held at 50 deg/s for n readings: its branch changing with a
  * chance `change` from one reading to the next (0.5: at random, reading by
  * reading), noise at the converter of `noise` times the loop's width, the
- * output quantised to steps of 1.218 mV; `rising` (unless NULL) the truth:
- * 1 on the rising branch. */
-static void held(const imd_curve *c, unsigned long seed, double change, double noise,
-                 double *out, int *rising)
+ * output quantised to steps of 1.218 mV; `rising` and `drawn` (unless NULL)
+ * the truth: 1 on the rising branch, and each reading's noise (mV). */
+static void held(const imd_curve *c, unsigned long seed, double change, double noise, int n,
+                 double *out, int *rising, double *drawn)
 {
     double lo, hi;
     imd_branch_output(&c->branch[IMD_RISING], 50, &lo);
@@ -382,12 +389,12 @@ static void held(const imd_curve *c, unsigned long seed, double change, double n
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, seed);
     int up = 1;
-    for (int i = 0; i < N; i++) {
+    for (int i = 0; i < n; i++) {
         up ^= gsl_rng_uniform(rng) < change;
+        double e = gsl_ran_gaussian(rng, noise * fabs(hi - lo));
         if (rising)
-            rising[i] = up;
-        double o = (up ? lo : hi) + gsl_ran_gaussian(rng, noise * fabs(hi - lo));
-        out[i] = round(o / 1.218) * 1.218;
+            rising[i] = up, drawn[i] = e;
+        out[i] = round(((up ? lo : hi) + e) / 1.218) * 1.218;
     }
     gsl_rng_free(rng);
 }
@@ -395,14 +402,14 @@ static void held(const imd_curve *c, unsigned long seed, double change, double n
 /* Where the noise hides the loop: the branch switched at random reading by
  * reading (the input's own noise, as in synth's model), and noise at the
  * converter of twice the loop's width.  No rule can tell the branch there,
- * nor the neighbours (the chain over the hidden readings finds no run of a
- * branch: a chance of switching of a half); the readings take the mean of
+ * nor the neighbours: the hidden readings' moments, read through noise that
+ * large, fit no chain (the misfit check), and the readings take the mean of
  * both branches, unbiased, with less rms error than the seed's rule. */
 static void test_hidden(const imd_curve *c)
 {
     static double out[N], in[N], seed[N];
     static int outside[N];
-    held(c, 13, 0.5, 2, out, NULL);
+    held(c, 13, 0.5, 2, N, out, NULL, NULL);
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
     run(c, IMD_DIRECTION_PREVIOUS, out, N, seed, outside);
     int mean = 0;
@@ -436,23 +443,25 @@ static void test_hidden(const imd_curve *c)
  * mean of both would, and no more biased. */
 static void test_hidden_runs(const imd_curve *c)
 {
-    static double out[N], in[N];
+    static double out[N], in[N], drawn[N];
     static int outside[N], rising[N];
-    held(c, 29, 0.05, 0.35, out, rising);
+    held(c, 29, 0.05, 0.35, N, out, rising, drawn);
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    static double chance[N];
     int weighed = 0, n_up = 0;
     double e_turns = 0, e_mean = 0, bias = 0, bias_mean = 0, chance_up = 0, chance_down = 0;
     for (int i = 0; i < N; i++) {
         double a, b;
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
         imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
+        chance[i] = NAN;
         if (in[i] == a || in[i] == b)
             continue; /* on a branch: a segment the zigzag did not judge hidden */
         weighed++;
         /* the chance of the rising branch the reading was given */
-        double chance = (in[i] - b) / (a - b);
+        chance[i] = (in[i] - b) / (a - b);
         n_up += rising[i];
-        *(rising[i] ? &chance_up : &chance_down) += chance;
+        *(rising[i] ? &chance_up : &chance_down) += chance[i];
         e_turns += (in[i] - 50) * (in[i] - 50);
         e_mean += (0.5 * (a + b) - 50) * (0.5 * (a + b) - 50);
         bias += in[i] - 50;
@@ -460,23 +469,36 @@ static void test_hidden_runs(const imd_curve *c)
     }
     chance_up /= n_up;
     chance_down /= weighed - n_up;
+    /* the chance's correlation with the reading's own noise, each chance less
+     * its branch's mean: its own reading must not choose it */
+    double spe = 0, spp = 0, see = 0;
+    for (int i = 0; i < N; i++)
+        if (!isnan(chance[i])) {
+            double p = chance[i] - (rising[i] ? chance_up : chance_down);
+            spe += p * drawn[i], spp += p * p, see += drawn[i] * drawn[i];
+        }
+    double own = spe / sqrt(spp * see);
     /* measured: 471 readings of 600 weighed (the others on a branch); there
-     * rms 1.310 deg/s against the mean of both's 1.804; mean error 0.033
-     * deg/s against 0.083; the mean chance of rising 0.84 on the rising
-     * readings, 0.14 on the falling ones */
+     * rms 1.342 deg/s against the mean of both's 1.804; mean error 0.027
+     * deg/s against 0.083; the mean chance of rising 0.82 on the rising
+     * readings, 0.16 on the falling ones; its correlation with the reading's
+     * own noise -0.02 (with the reading's own emission in its chance, 0.57:
+     * rms 0.92, smoothed) */
     printf("hidden runs: %d of %d readings weighed; there rms %.3f deg/s against the mean of both's"
            " %.3f; mean error %.3f deg/s against %.3f; chance of rising %.3f on the rising, %.3f on"
-           " the falling\n", weighed, N, sqrt(e_turns / weighed), sqrt(e_mean / weighed),
-           bias / weighed, bias_mean / weighed, chance_up, chance_down);
+           " the falling; its correlation with the reading's own noise %.3f\n", weighed, N,
+           sqrt(e_turns / weighed), sqrt(e_mean / weighed), bias / weighed, bias_mean / weighed,
+           chance_up, chance_down, own);
     CHECK(weighed >= 400);
     CHECK(chance_up > 0.6 && chance_down < 0.4);
+    CHECK(fabs(own) < 0.15);
     CHECK(e_turns < 0.8 * 0.8 * e_mean);
-    CHECK(fabs(bias) <= fabs(bias_mean) + 0.1 * weighed);
+    CHECK(fabs(bias) <= fabs(bias_mean) + 0.02 * weighed);
 }
 
 /* A curve without a loop (both branches the same: where a loop closes):
  * every reading hidden by the noise has no half loop to read its branch by;
- * the readings are the curve's inversion, none lost to the chain. */
+ * the readings are the curve's inversion, none lost (NAN) or moved. */
 static void test_hidden_closed(void)
 {
     char text[4096];
@@ -492,7 +514,7 @@ static void test_hidden_closed(void)
         return;
     static double out[N], in[N];
     static int outside[N];
-    held(&c, 31, 0.05, 0, out, NULL);
+    held(&c, 31, 0.05, 0, N, out, NULL, NULL);
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, 31);
     for (int i = 0; i < N; i++)
@@ -507,6 +529,35 @@ static void test_hidden_closed(void)
     }
     CHECK_INT(differ, 0);
     imd_curve_free(&c);
+}
+
+/* A reading's input does not depend on the window beyond the least one:
+ * 20,000 readings of the held gyro (hidden runs, as in test_hidden_runs),
+ * converted with the least window (1024 readings, calib's), 4096 and 8192,
+ * come out the same to the bit, the chain over the hidden readings looking
+ * back past the oldest reading not yet taken and ahead within the window. */
+static void test_window(const imd_curve *c)
+{
+    enum { LONG = 20000 };
+    static double out[LONG], in[3][LONG];
+    static int outside[LONG];
+    static const size_t windows[3] = {0, 4096, 8192};
+    held(c, 37, 0.05, 0.35, LONG, out, NULL, NULL);
+    for (int w = 0; w < 3; w++)
+        run_window(c, IMD_DIRECTION_TURNS, windows[w], out, LONG, in[w], outside);
+    int differ = 0, weighed = 0;
+    for (int i = 0; i < LONG; i++) {
+        double a, b;
+        imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
+        imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
+        weighed += in[1][i] != a && in[1][i] != b && in[1][i] != 0.5 * (a + b);
+        differ += memcmp(&in[0][i], &in[1][i], sizeof(double)) != 0 ||
+                  memcmp(&in[2][i], &in[1][i], sizeof(double)) != 0;
+    }
+    printf("window: %d of %d readings weighed; %d differ between the windows\n", weighed, LONG,
+           differ);
+    CHECK(weighed > LONG / 2);
+    CHECK_INT(differ, 0);
 }
 
 int main(void)
@@ -533,6 +584,7 @@ int main(void)
     test_hidden(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_runs(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_closed();
+    test_window(&imd_calib_sensor(&set, "p")->curve);
     test_table(&set, &layout, &drop, 0);
     test_table(&set, &layout, &drop, 1);
     imd_calib_free(&set);
