@@ -413,7 +413,7 @@ enum {
     WINDOW_LEAST = 2 * (CHAIN_SPAN - CHAIN_BEFORE)
 };
 static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 0.15,
-                    CHAIN_LOG_MOST = 50;
+                    CHAIN_BEYOND = 3, CHAIN_LOG_MOST = 50;
 /* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
  * less, to 4 sigma, where 0.8 of the loop's width is less (a turn the input
  * makes within the noise still moves m by the loop's width: it must be seen);
@@ -1068,10 +1068,13 @@ void imd_series_end(imd_series *s)
  * (the mean of both); above it the branch alternates, as a still input's
  * own white noise makes it (two reversals in three readings).
  *
- * Where z's lag-1 less lag-2 covariance over (w/2)^2 exceeds a (1 - a), which
- * no Markov chain can, by more than CHAIN_MISFIT (a swing of a few
- * readings' period, whose turns the zigzag took for the noise's), the model
- * does not hold and the readings keep the mean of both branches.  The chain
+ * Where a exceeds 1, which no chain can, by more than CHAIN_BEYOND times
+ * the moments' own error, the input moves about the level and the zigzag's
+ * turns are its: the readings keep the branches it found.  Where z's lag-1
+ * less lag-2 covariance over (w/2)^2 exceeds a (1 - a), which no Markov
+ * chain can, by more than CHAIN_MISFIT (a swing of a few readings' period,
+ * whose turns the zigzag took for the noise's), the model does not hold and
+ * the readings keep the mean of both branches.  The chain
  * runs over spans of CHAIN_SPAN readings about blocks of CHAIN_BLOCK,
  * within what the ring keeps. */
 
@@ -1133,6 +1136,16 @@ static void chain_block(imd_series *s, uint64_t k)
         return; /* (too few to read, or the loop closed there) */
     w2 /= nh, z2 /= nh, c1 /= n1, c2 /= n2;
     double a = c1 / w2, rho = 0.5 * (1 - a);
+    if (a > 1 + CHAIN_BEYOND * z2 / w2 / sqrt((double)nh)) {
+        /* more correlation than any chain makes, beyond the moments' own
+         * error (var z over (w/2)^2 over root n): the input's own motion
+         * about the level, whose turns the zigzag found: its branches stand */
+        for (uint64_t i = k; i < end; i++) {
+            signed char b = s->branch[slot(s, i)];
+            s->rising[slot(s, i)] = b == IMD_RISING ? 1 : b == IMD_FALLING ? 0 : 0.5;
+        }
+        return;
+    }
     if ((c1 - c2) / w2 > a * (1 - a) + CHAIN_MISFIT)
         return;
     rho = fmin(fmax(rho, CHAIN_RHO_LEAST), 1 - CHAIN_RHO_LEAST);

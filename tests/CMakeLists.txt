@@ -324,7 +324,7 @@ imd_cli(e2e_model_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics
 imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's
 # quantisation (0.34 deg/s) and loop turn into a slow error in the heading of the horizontal
-# accelerations; measured 0.52 deg, 0.42 m/s, 6.0 m (with the seed's hysteresis rule 0.96 deg,
+# accelerations; measured 0.48 deg, 0.19 m/s, 2.2 m (with the seed's hysteresis rule 0.96 deg,
 # 1.08 m/s, 14.5 m, which the bounds were set from, with half as much again)
 imd_cli(e2e_spinning 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/spin-synth.ini tests/data/e2e/spin-drop.ini calib/f8-layout.ini 1.5 1.6 22)
 # accelerometers 0.3 m from O, on both sides (synth and kin): measured 1.33 deg, 0.22 m/s, 3.2 m

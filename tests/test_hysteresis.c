@@ -220,10 +220,12 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * placement by third differences alone, before the quadratic (64 and 62
      * cases; r 2.86, az 1.84; ay 1.07); the counts and r's worst over the
      * floor on the mean of both branches where the noise hides the loop, before
-     * the chain over the hidden readings (66 and 65 cases; r 2.52, az 1.64) */
+     * the chain over the hidden readings (66 and 65 cases; r 2.52, az 1.64);
+     * the accelerometers' count with the mean, not the zigzag's branches,
+     * where the hidden readings' moments show the input's own motion (66) */
     if (!input_noise) {
         CHECK(met[0] >= 69);
-        CHECK(met[1] >= 66);
+        CHECK(met[1] >= 68);
         static const double most[NCH] = {1.6, 1.55, 2.5, 2.05, 1.1, 1.6};
         static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.06, 1.0};
         for (int c = 0; c < NCH; c++) {
