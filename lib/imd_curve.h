@@ -97,7 +97,8 @@ typedef enum imd_direction_rule {
  * the noise hides the loop (the threshold wider than it, and the input
  * making no swing of its own), each reading weighs both branches by its
  * chance of each, read from its neighbours' readings by a two-state Markov
- * chain over the branch (the mean of both where the chain does not fit).
+ * chain over the branch (the zigzag's branches where the readings show the
+ * input's own motion, the mean of both where they fit no chain).
  * Decisions wait for a lookahead window: a reading is final `window - 1`
  * readings later, and memory is twice the window's, whatever the record's
  * length. */
