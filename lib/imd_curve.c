@@ -1087,9 +1087,7 @@ static void chain_block(imd_series *s, uint64_t k)
     if (s->pushed > s->ring && lo < s->pushed - s->ring)
         lo = s->pushed - s->ring;
     uint64_t hi = lo + CHAIN_SPAN < s->judged ? lo + CHAIN_SPAN : s->judged;
-    uint64_t end = k + CHAIN_BLOCK < hi ? k + CHAIN_BLOCK : hi;
-    if (end <= k)
-        end = k + 1; /* (k itself is judged: it is being taken) */
+    uint64_t end = k + CHAIN_BLOCK < hi ? k + CHAIN_BLOCK : hi; /* (k < hi: k is judged) */
     s->hidden_end = end;
     for (uint64_t i = k; i < end; i++)
         s->rising[slot(s, i)] = 0.5;

@@ -514,13 +514,15 @@ static void test_hidden_closed(void)
     CHECK_INT(imd_curve_read(&c, imd_test_file("imd_test_closed.csv", text), &err), IMD_OK);
     if (err.status)
         return;
+    /* held at 50 deg/s (one output for both branches), noise of 5 mV */
     static double out[N], in[N];
     static int outside[N];
-    held(&c, 31, 0.05, 0, N, out, NULL, NULL);
+    double held_out;
+    imd_branch_output(&c.branch[IMD_RISING], 50, &held_out);
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, 31);
     for (int i = 0; i < N; i++)
-        out[i] = round((out[i] + gsl_ran_gaussian(rng, 5)) / 1.218) * 1.218;
+        out[i] = round((held_out + gsl_ran_gaussian(rng, 5)) / 1.218) * 1.218;
     gsl_rng_free(rng);
     run(&c, IMD_DIRECTION_TURNS, out, N, in, outside);
     int differ = 0;
