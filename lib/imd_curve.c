@@ -397,6 +397,8 @@ enum {
     PLACE_MARGIN = 4,   /* readings either side of the candidates that judge them */
     SETTLE = PLACE_REACH + PLACE_MARGIN,
     HIDDEN_LEAST = 4,   /* readings a segment needs to be judged hidden by the noise */
+    STILL_LEAST = 8,    /* readings it needs to be judged still (still_step(): its ends,
+                           three readings each, clear of the step between them) */
     PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3,
     /* the chain over the hidden readings (chain_block()): its blocks, the
      * readings of its span before a block, the span, the level's half width,
@@ -426,6 +428,12 @@ static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STE
 /* The placement's smoothness follows the swing where the inputs' third
  * differences are more than SWING_NOISE times the noise's (place()). */
 static const double SWING_NOISE = 2;
+/* A still segment's input moves less than STILL_MOTION of the loop's width
+ * (still_step()). */
+static const double STILL_MOTION = 0.15;
+/* ... and the loop is wider than STILL_CODES converter steps: a narrower one's
+ * step is also what a slow input crossing a code or two takes. */
+static const double STILL_CODES = 3;
 /* Where no swing shows, the placement fits a quadratic through the
  * neighbourhood when its least cost is within FIT_NOISE times what the noise
  * alone leaves (place_fit()); it needs FIT_LEAST readings. */
@@ -458,7 +466,6 @@ imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule
     }
     s->direction = -1;
     s->pending = -1;
-    s->seg_wmin = INFINITY;
     /* a converter step in input units, by the curve's mean slope */
     const imd_branch *b = &c->branch[IMD_RISING];
     s->step_in = fabs(step_out) * (b->in_hi - b->in_lo) / (b->out_hi - b->out_lo);
@@ -844,6 +851,8 @@ static double noise_tau(const imd_series *s, double w)
     return TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
 }
 
+static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop);
+
 /* The noise hides the loop in a segment when the threshold of a turn is more
  * than the loop's width (a change of branch cannot be told from the noise)
  * and m moved less than both together over the whole segment (the input made
@@ -854,13 +863,12 @@ static double noise_tau(const imd_series *s, double w)
  * rule, changing branch with every reversal of the output, is as often wrong
  * as right, by the whole width (rms: the width over root 2).  Its readings
  * take the mean of both branches, as the seed's rule does before it knows a
- * direction: half the width off on every reading, and biased neither way. */
+ * direction: half the width off on every reading, and biased neither way
+ * (or, where their neighbours tell it, the chain's weights: chain_block()).
+ * A still segment (still_step()) is marked the same way: its readings show
+ * their branch, but the zigzag's turns there do not. */
 static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
 {
-    /* (tau is at most 6 sigma, the loop's mean width at least its least since
-     * the segment began: where that is wider, nothing to scan) */
-    if (TURN_SIGMAS * s->sigma < 0.999 * s->seg_wmin)
-        return;
     double lo = INFINITY, hi = -INFINITY, loop = 0;
     long n = 0;
     if (a < s->popped)
@@ -879,10 +887,44 @@ static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
         return; /* (too few readings to judge: a segment at the record's end) */
     loop /= (double)n;
     double tau = noise_tau(s, loop);
-    if (!(tau > loop && hi - lo < tau + loop))
+    if (!(hi - lo < tau + loop))
+        return; /* (the input swung there: the turns are its own) */
+    int hidden = tau > loop;
+    if (!hidden &&
+        !(n >= STILL_LEAST && loop > STILL_CODES * s->step_in && still_step(s, a, z, loop)))
         return;
     for (uint64_t i = a; i < z; i++)
         s->blind[slot(s, i)] = 1;
+}
+
+/* A segment whose input stood still while its branch changed: m takes a
+ * step of about the loop's width from one reading to the next (more than the
+ * loop less the noise) and otherwise stays (m's ends, the step taken out,
+ * within STILL_MOTION of the loop; each end the mean of three readings).  On
+ * a loop that lags, a change of branch moves m onward, which the zigzag
+ * reads as the input's motion: its turn comes only when m steps back, and
+ * the readings between are on the wrong branch.  Each of them shows its
+ * branch (the step is beyond the noise); the chain reads them
+ * (chain_block()). */
+static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
+{
+    double prev = NAN, step = 0, rise = 0, head = 0, tail[3] = {0};
+    int n = 0;
+    for (uint64_t i = a; i < z; i++) {
+        size_t q = slot(s, i);
+        double m = 0.5 * (s->r[q] + s->f[q]);
+        if (isnan(m))
+            continue;
+        if (!isnan(prev) && fabs(m - prev) > step)
+            step = fabs(m - prev), rise = m - prev;
+        if (n < 3)
+            head += m;
+        tail[n % 3] = m;
+        prev = m;
+        n++;
+    }
+    double motion = (tail[0] + tail[1] + tail[2] - head) / 3 - rise;
+    return step > loop - s->sigma && fabs(motion) < STILL_MOTION * loop;
 }
 
 /* From reading p on (to k) the readings take `direction`; from `from` to p
@@ -900,14 +942,6 @@ static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint6
         s->gap = s->gap > 0 ? 0.8 * s->gap + 0.2 * g : g;
     }
     s->seg_k = p;
-    /* the least loop width since the new segment began */
-    s->seg_wmin = INFINITY;
-    for (uint64_t i = p < s->popped ? s->popped : p; i < s->judged; i++) {
-        size_t q = slot(s, i);
-        double w = fabs(s->r[q] - s->f[q]);
-        if (w < s->seg_wmin) /* (false for a gap's NAN) */
-            s->seg_wmin = w;
-    }
     s->turns++;
 }
 
@@ -965,7 +999,6 @@ static void judge(imd_series *s)
     if (isnan(m))
         return; /* no reading, or outside a branch: no evidence of direction */
     double wk = fabs(s->r[slot(s, k)] - s->f[slot(s, k)]);
-    s->seg_wmin = wk < s->seg_wmin ? wk : s->seg_wmin;
     double loop = TURN_LOOP * wk, tau = noise_tau(s, wk);
     /* the least: two converter steps, or where the loop is narrower than 2.5
      * steps (the accelerometers) 0.8 of it, but never under 1.25 steps (one

@@ -95,7 +95,9 @@ typedef enum imd_direction_rule {
  * the record goes, or a converter step or two); the turn is then placed near
  * the extreme and the readings from there on take the other branch.  Where
  * the noise hides the loop (the threshold wider than it, and the input
- * making no swing of its own), each reading weighs both branches by its
+ * making no swing of its own), or the input stands still while its branch
+ * changes (one step of m, which the zigzag reads as motion), each reading
+ * weighs both branches by its
  * chance of each, read from its neighbours' readings by a two-state Markov
  * chain over the branch (the zigzag's branches where the readings show the
  * input's own motion, the mean of both where they fit no chain).
@@ -125,7 +127,6 @@ typedef struct imd_series {
     double ext, lo, hi;   /* the running extreme of m (lo and hi before the first turn) */
     uint64_t ext_k, lo_k, hi_k; /* their readings */
     uint64_t seg_k;       /* where the last placed turn put the change of branch */
-    double seg_wmin;      /* the least loop width read since then */
     int pending;          /* the direction of a turn found but not yet placed, or -1 */
     uint64_t pending_j;   /* the extreme of m it was found at */
     uint64_t turns;       /* turns placed */

@@ -435,6 +435,39 @@ static void test_hidden(const imd_curve *c)
     CHECK(fabs(bias / N) < 0.4);
 }
 
+/* An input still against a loop ten times the noise, its branch changing now
+ * and then (a chance of 0.02 from one reading to the next; noise at the
+ * converter of 0.1 of the loop's height, a fifth of its half width: r's in
+ * the small swing at 0.6 mV is about a third).  On this loop, which lags, each
+ * change of branch moves m onward, which the zigzag reads as the input's
+ * motion: it turns only when m steps back, and the readings between are on
+ * the wrong branch.  Judged still (still_step()), they are read by the chain,
+ * each from the readings about it. */
+static void test_still(const imd_curve *c)
+{
+    static double out[N], in[N], drawn[N];
+    static int outside[N], rising[N];
+    held(c, 41, 0.02, 0.1, N, out, rising, drawn);
+    run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    double e_turns = 0, e_floor = 0;
+    int wrong = 0;
+    for (int i = 0; i < N; i++) {
+        double a, b;
+        imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
+        imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
+        double truth = rising[i] ? a : b;
+        e_floor += (truth - 50) * (truth - 50);
+        e_turns += (in[i] - 50) * (in[i] - 50);
+        wrong += fabs(in[i] - truth) > 0.5 * fabs(a - b);
+    }
+    /* measured: rms 0.721 deg/s against the true branch's 0.296, 26 readings
+     * nearer the other branch; not judged still, 1.377 and 120 */
+    printf("still: rms %.3f deg/s against the true branch's %.3f; %d of %d readings nearer the"
+           " other branch\n", sqrt(e_turns / N), sqrt(e_floor / N), wrong, N);
+    CHECK(sqrt(e_turns / e_floor) < 3.4);
+    CHECK(wrong < 60);
+}
+
 /* Where the noise hides the loop but the branch holds for runs of readings
  * (an input still within the noise, turning now and then): the branch
  * changing with a chance of 0.05 from one reading to the next, noise at the
@@ -587,6 +620,7 @@ int main(void)
     test_edges(&imd_calib_sensor(&set, "p")->curve);
     test_hidden(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_runs(&imd_calib_sensor(&set, "p")->curve);
+    test_still(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_closed();
     test_window(&imd_calib_sensor(&set, "p")->curve);
     test_table(&set, &layout, &drop, 0);
