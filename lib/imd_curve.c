@@ -398,7 +398,8 @@ enum {
     SETTLE = PLACE_REACH + PLACE_MARGIN,
     HIDDEN_LEAST = 4,   /* readings a segment needs to be judged hidden by the noise */
     STILL_LEAST = 8,    /* readings it needs to be judged still (still_step(): its ends,
-                           three readings each, clear of the step between them) */
+                           three readings each, clear of the step between them; with none,
+                           only the input-noise table's demo p at 3 mV moved, 1.06 to 1.08) */
     PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3,
     /* the chain over the hidden readings (chain_block()): its blocks, the
      * readings of its span before a block, the span, the level's half width,
@@ -851,7 +852,37 @@ static double noise_tau(const imd_series *s, double w)
     return TURN_SIGMAS * s->sigma < tau ? TURN_SIGMAS * s->sigma : tau;
 }
 
-static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop);
+/* A segment whose input stood still while its branch changed (docs/calib.md,
+ * step 7): m takes a step of about the loop's width from one reading with a
+ * value to the next (more than the loop less the noise) and otherwise stays
+ * (m's ends, the step taken out, within STILL_MOTION of the loop; each end
+ * the mean of three readings).  On a loop that lags, a change of branch
+ * moves m onward, which the zigzag reads as the input's motion: its turn
+ * comes only when m steps back, and the readings between are on the wrong
+ * branch.  Each of them shows its branch (the step is beyond the noise); the
+ * chain reads them (chain_block()).  [a, z) is within what the ring keeps
+ * (a no earlier than the oldest reading not taken) and holds at least
+ * STILL_LEAST readings with a value: judge_segment() sees to both. */
+static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
+{
+    double prev = NAN, step = 0, rise = 0, head = 0, tail[3] = {0};
+    int n = 0;
+    for (uint64_t i = a; i < z; i++) {
+        size_t q = slot(s, i);
+        double m = 0.5 * (s->r[q] + s->f[q]);
+        if (isnan(m))
+            continue;
+        if (!isnan(prev) && fabs(m - prev) > step)
+            step = fabs(m - prev), rise = m - prev;
+        if (n < 3)
+            head += m;
+        tail[n % 3] = m;
+        prev = m;
+        n++;
+    }
+    double motion = (tail[0] + tail[1] + tail[2] - head) / 3 - rise;
+    return step > loop - s->sigma && fabs(motion) < STILL_MOTION * loop;
+}
 
 /* The noise hides the loop in a segment when the threshold of a turn is more
  * than the loop's width (a change of branch cannot be told from the noise)
@@ -897,35 +928,6 @@ static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
         s->blind[slot(s, i)] = 1;
 }
 
-/* A segment whose input stood still while its branch changed: m takes a
- * step of about the loop's width from one reading to the next (more than the
- * loop less the noise) and otherwise stays (m's ends, the step taken out,
- * within STILL_MOTION of the loop; each end the mean of three readings).  On
- * a loop that lags, a change of branch moves m onward, which the zigzag
- * reads as the input's motion: its turn comes only when m steps back, and
- * the readings between are on the wrong branch.  Each of them shows its
- * branch (the step is beyond the noise); the chain reads them
- * (chain_block()). */
-static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
-{
-    double prev = NAN, step = 0, rise = 0, head = 0, tail[3] = {0};
-    int n = 0;
-    for (uint64_t i = a; i < z; i++) {
-        size_t q = slot(s, i);
-        double m = 0.5 * (s->r[q] + s->f[q]);
-        if (isnan(m))
-            continue;
-        if (!isnan(prev) && fabs(m - prev) > step)
-            step = fabs(m - prev), rise = m - prev;
-        if (n < 3)
-            head += m;
-        tail[n % 3] = m;
-        prev = m;
-        n++;
-    }
-    double motion = (tail[0] + tail[1] + tail[2] - head) / 3 - rise;
-    return step > loop - s->sigma && fabs(motion) < STILL_MOTION * loop;
-}
 
 /* From reading p on (to k) the readings take `direction`; from `from` to p
  * the other one.  p becomes the start of the open segment. */

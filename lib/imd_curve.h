@@ -97,10 +97,10 @@ typedef enum imd_direction_rule {
  * the noise hides the loop (the threshold wider than it, and the input
  * making no swing of its own), or the input stands still while its branch
  * changes (one step of m, which the zigzag reads as motion), each reading
- * weighs both branches by its
- * chance of each, read from its neighbours' readings by a two-state Markov
- * chain over the branch (the zigzag's branches where the readings show the
- * input's own motion, the mean of both where they fit no chain).
+ * weighs both branches by its chance of each, read from its neighbours'
+ * readings by a two-state Markov chain over the branch (the zigzag's
+ * branches where the readings show the input's own motion, the mean of both
+ * where they fit no chain).
  * Decisions wait for a lookahead window: a reading is final `window - 1`
  * readings later, and memory is twice the window's, whatever the record's
  * length. */
