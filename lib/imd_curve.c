@@ -928,7 +928,6 @@ static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
         s->blind[slot(s, i)] = 1;
 }
 
-
 /* From reading p on (to k) the readings take `direction`; from `from` to p
  * the other one.  p becomes the start of the open segment. */
 static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k)
