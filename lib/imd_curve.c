@@ -868,8 +868,7 @@ static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
     double prev = NAN, step = 0, rise = 0, head = 0, tail[3] = {0};
     int n = 0;
     for (uint64_t i = a; i < z; i++) {
-        size_t q = slot(s, i);
-        double m = 0.5 * (s->r[q] + s->f[q]);
+        double m = midpoint(s, i);
         if (isnan(m))
             continue;
         if (!isnan(prev) && fabs(m - prev) > step)

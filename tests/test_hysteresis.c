@@ -380,8 +380,8 @@ static void test_edges(const imd_curve *c)
 /* The x gyro held at 50 deg/s for n readings: its branch changing with a
  * chance `change` from one reading to the next (0.5: at random, reading by
  * reading), noise at the converter of `noise` times the loop's width, the
- * output quantised to steps of 1.218 mV; `rising` and `drawn` (unless NULL)
- * the truth: 1 on the rising branch, and each reading's noise (mV). */
+ * output quantised to steps of 1.218 mV; `rising` and `drawn`, each unless
+ * NULL, the truth: 1 on the rising branch, and each reading's noise (mV). */
 static void held(const imd_curve *c, unsigned long seed, double change, double noise, int n,
                  double *out, int *rising, double *drawn)
 {
@@ -395,7 +395,9 @@ static void held(const imd_curve *c, unsigned long seed, double change, double n
         up ^= gsl_rng_uniform(rng) < change;
         double e = gsl_ran_gaussian(rng, noise * fabs(hi - lo));
         if (rising)
-            rising[i] = up, drawn[i] = e;
+            rising[i] = up;
+        if (drawn)
+            drawn[i] = e;
         out[i] = round(((up ? lo : hi) + e) / 1.218) * 1.218;
     }
     gsl_rng_free(rng);
@@ -445,9 +447,9 @@ static void test_hidden(const imd_curve *c)
  * each from the readings about it. */
 static void test_still(const imd_curve *c)
 {
-    static double out[N], in[N], drawn[N];
+    static double out[N], in[N];
     static int outside[N], rising[N];
-    held(c, 41, 0.02, 0.1, N, out, rising, drawn);
+    held(c, 41, 0.02, 0.1, N, out, rising, NULL);
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
     double e_turns = 0, e_floor = 0;
     int wrong = 0;
