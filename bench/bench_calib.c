@@ -72,8 +72,12 @@ static int curve_work(imd_calib_set *set, const int *codes, long frames, int rul
             s[c] = imd_calib_sensor(set, names[c]);
             imd_direction_rule how = rule ? IMD_DIRECTION_PREVIOUS : IMD_DIRECTION_TURNS;
             if (imd_series_init(&series[c], &s[c]->curve, how, IMD_CALIB_WINDOW,
-                                set->mV_per_code[mux[c]] * 1e-3 * s[c]->curve_per_volt, &err))
+                                set->mV_per_code[mux[c]] * 1e-3 * s[c]->curve_per_volt, &err)) {
+                fprintf(stderr, "bench: %s\n", err.msg);
+                while (c-- > 0)
+                    imd_series_free(&series[c]);
                 return 1;
+            }
         }
         struct timespec c0, c1;
         clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
