@@ -693,8 +693,10 @@ static inline double quad_residual(const double c[6], double det, const double *
  * u on the old branch (old[u], -nsgn), which changes the sums by that one
  * reading, so each candidate costs a few operations.  Returns the best p,
  * with its cost in *least, or none (*least INFINITY) when the readings no
- * candidate moves (before lo, from hi on) already leave more than `limit`:
- * the quadratic does not fit there. */
+ * candidate moves (before lo, from hi on) already leave more than `limit`
+ * (the residual of their own quadratic, which the whole neighbourhood's can
+ * only exceed, and their steps against the branch): the quadratic does not
+ * fit there. */
 static uint64_t place_fit(const double *x0, const double *old, const double *sgn0,
                           const uint64_t *at, int n, uint64_t lo, uint64_t hi, uint64_t j,
                           double tol, double nsgn, double limit, double *least)
@@ -710,11 +712,21 @@ static uint64_t place_fit(const double *x0, const double *old, const double *sgn
         if (at[q] < lo || at[q] >= hi)
             quad_add(&fixed, t[q], x0[q] - ref);
     }
+    double bound = 0;
     if (fixed.g[0] > 3) {
         quad_invert(fixed.g, c, &det);
-        if (quad_residual(c, det, fixed.b, fixed.sxx) > limit)
+        bound = quad_residual(c, det, fixed.b, fixed.sxx);
+        if (bound > limit)
             return hi;
     }
+    /* their steps against the branch are in every candidate's cost too (the
+     * noise's, on a still input); a bound within rounding of the limit is
+     * left to the candidates, whose sums run in another order */
+    for (int q = 1; q < n; q++)
+        if (at[q] < lo || at[q - 1] >= hi)
+            bound += place_against(x0, sgn0, q, tol);
+    if (bound > limit * (1 + 1e-9))
+        return hi;
     for (int q = 0; q < n; q++) {
         x[q] = x0[q], sgn[q] = sgn0[q];
         quad_add(&all, t[q], x[q] - ref);
