@@ -1,7 +1,8 @@
 /* The whole chain in a closed loop: a prescribed motion's true sensor inputs,
  * forward through the post-trial calibration curves with hysteresis and the
  * acquisition table to 12-bit codes, packed into the F8 memory, written as a
- * tape listing; then decode, calib and kin; the result against the truth. */
+ * tape listing; then decode, calib (by each hysteresis rule) and kin; the
+ * result against the truth. */
 #include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
@@ -15,6 +16,73 @@
 #include "imd_test.h"
 
 static const char *const channel[8] = {"p", "q", "r", "ax", "ay", "az", "dp", "spare"};
+
+typedef struct rows {
+    int n;
+    imd_kin_state s[500];
+} rows;
+
+static int keep(const imd_kin_state *s, void *u);
+
+/* calib by `rule` and kin on decode's stream; kin's worst errors against the
+ * motion's truth (rates deg/s, Euler angles deg, velocities m/s) and its rows */
+static void reduce(imd_calib_set *set, char *decoded, size_t nd, imd_direction_rule rule,
+                   const imd_motion *m, const double pos[3][3], double g, double rho, double F,
+                   double worst[3], rows *r)
+{
+    imd_err err = {0};
+    const char *path = imd_test_file("imd_test_chain.csv", "");
+    FILE *cal = fopen(path, "w"), *fp = fmemopen(decoded, nd, "rb");
+    imd_in in;
+    imd_out out;
+    imd_channel_map map;
+    imd_calib_stats st;
+    CHECK_INT(imd_in_open_file(&in, fp, "chain", &err), IMD_OK);
+    CHECK_INT(imd_channel_map_read(&in, &map, &err), IMD_OK);
+    imd_out_init(&out, cal, path, NULL);
+    CHECK_INT(imd_calib_stream(set, &map, &in, &out, rule, &st, &err), IMD_OK);
+    imd_out_flush(&out, NULL);
+    imd_out_free(&out);
+    imd_in_close(&in);
+    fclose(fp);
+    fclose(cal);
+    CHECK_INT(st.flagged_rows, 0);
+
+    imd_table t;
+    CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
+    double rate;
+    imd_kin_signals sig;
+    CHECK_INT(imd_kin_signals_load(&sig, &t, NULL, &rate, &err), IMD_OK); /* every sample there */
+    CHECK_NEAR(rate, 10, 0);
+    imd_kin_config c;
+    memset(&c, 0, sizeof c);
+    double e0[3], ed[3];
+    imd_motion_euler(m, 0, e0, ed);
+    c.phi0 = e0[0], c.theta0 = e0[1], c.z0 = m->z0, c.g = g, c.rho = rho, c.F1 = F, c.F2 = 1;
+    memcpy(c.accel_pos, pos, sizeof c.accel_pos);
+    c.t_sub = -1, c.z_cp = c.z_ref = -3, c.z_nose = 0.4, c.step = 0.1;
+    imd_kin_result res;
+    r->n = 0;
+    CHECK_INT(imd_kin_run(&c, &sig, keep, r, &res, &err), IMD_OK);
+
+    worst[0] = worst[1] = worst[2] = 0;
+    for (int i = 0; i < r->n; i++) {
+        double ea[3], d[3], v[3], w[3];
+        imd_motion_euler(m, r->s[i].t, ea, d);
+        imd_motion_velocity_body(m, r->s[i].t, v);
+        imd_motion_rates(m, r->s[i].t, w);
+        double ge[3] = {r->s[i].phi, r->s[i].theta, r->s[i].psi};
+        double gv[3] = {r->s[i].u, r->s[i].v, r->s[i].w}, gw[3] = {r->s[i].p, r->s[i].q, r->s[i].r};
+        for (int k = 0; k < 3; k++) {
+            worst[0] = fmax(worst[0], fabs(gw[k] - w[k]) * 180 / M_PI);
+            worst[1] = fmax(worst[1], fabs(ge[k] - ea[k]) * 180 / M_PI);
+            worst[2] = fmax(worst[2], fabs(gv[k] - v[k]));
+        }
+    }
+    imd_kin_signals_free(&sig);
+    imd_table_free(&t);
+}
+
 
 int main(void)
 {
@@ -80,66 +148,14 @@ int main(void)
     fclose(fp);
     imd_decode_free(&dec);
 
-    /* calib, into a file that kin's loader reads */
-    const char *path = imd_test_file("imd_test_chain.csv", "");
-    FILE *cal = fopen(path, "w");
-    fp = fmemopen(decoded, nd, "rb");
-    imd_in in;
-    imd_channel_map map;
-    imd_calib_stats st;
-    CHECK_INT(imd_in_open_file(&in, fp, "chain", &err), IMD_OK);
-    CHECK_INT(imd_channel_map_read(&in, &map, &err), IMD_OK);
     imd_calib_sensor(&set, "dp")->zero_V = dp_zero_V;
-    imd_out_init(&out, cal, path, NULL);
-    CHECK_INT(imd_calib_stream(&set, &map, &in, &out, IMD_DIRECTION_TURNS, &st, &err), IMD_OK);
-    imd_out_flush(&out, NULL);
-    imd_out_free(&out);
-    imd_in_close(&in);
-    fclose(fp);
-    fclose(cal);
-    CHECK_INT(st.flagged_rows, 0);
-
-    /* kin */
-    imd_table t;
-    CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
-    double rate;
-    imd_kin_signals sig;
-    CHECK_INT(imd_kin_signals_load(&sig, &t, NULL, &rate, &err), IMD_OK); /* every sample there */
-    CHECK_NEAR(rate, 10, 0);
-    imd_kin_config c;
-    memset(&c, 0, sizeof c);
-    double e0[3], ed[3];
-    imd_motion_euler(&m, 0, e0, ed);
-    c.phi0 = e0[0], c.theta0 = e0[1], c.z0 = m.z0, c.g = g, c.rho = rho, c.F1 = F, c.F2 = 1;
-    memcpy(c.accel_pos, pos, sizeof pos);
-    c.t_sub = -1, c.z_cp = c.z_ref = -3, c.z_nose = 0.4, c.step = 0.1;
-    imd_kin_result res;
-    typedef struct { int n; imd_kin_state s[500]; } rows;
-    static rows r;
-    int keep(const imd_kin_state *s, void *u);
-    CHECK_INT(imd_kin_run(&c, &sig, keep, &r, &res, &err), IMD_OK);
-
-    double worst_e = 0, worst_v = 0, worst_rate = 0;
-    for (int i = 0; i < r.n; i++) {
-        double ea[3], d[3], v[3], w[3];
-        imd_motion_euler(&m, r.s[i].t, ea, d);
-        imd_motion_velocity_body(&m, r.s[i].t, v);
-        imd_motion_rates(&m, r.s[i].t, w);
-        double ge[3] = {r.s[i].phi, r.s[i].theta, r.s[i].psi}, gv[3] = {r.s[i].u, r.s[i].v, r.s[i].w};
-        double gw[3] = {r.s[i].p, r.s[i].q, r.s[i].r};
-        for (int k = 0; k < 3; k++) {
-            worst_e = fmax(worst_e, fabs(ge[k] - ea[k]) * 180 / M_PI);
-            worst_v = fmax(worst_v, fabs(gv[k] - v[k]));
-            worst_rate = fmax(worst_rate, fabs(gw[k] - w[k]) * 180 / M_PI);
-        }
-    }
-    printf("chain motion -> codes -> listing -> decode -> calib -> kin, %d rows to %.1f s:\n"
-           "  worst rate %.3f deg/s, worst Euler angle %.3f deg, worst velocity %.3f m/s\n",
-           r.n, r.s[r.n - 1].t, worst_rate, worst_e, worst_v);
     /* The bounds, from the quantisation and the hysteresis.
      * Rates: within the sensitivity over half a code (under 0.2 deg/s, test_calib)
-     * plus, at a reversal, where the direction shows a sample late, the loop's width:
-     * the largest difference between the two branches' inputs at one output. */
+     * plus, by the seed's rule, at a reversal, where the direction shows a sample
+     * late, the loop's width: the largest difference between the two branches'
+     * inputs at one output.  The turning points put every gyro reading of this clean
+     * record on its branch: within half a code. */
+    const double half_code = 0.2;
     double loop = 0;
     for (int gyro = 0; gyro < 3; gyro++) {
         const imd_curve *cu = &imd_calib_sensor(&set, channel[gyro])->curve;
@@ -152,22 +168,33 @@ int main(void)
             loop = fmax(loop, fabs(a - b));
         }
     }
-    double rate_bound = loop + 0.2;
     /* Angles: each reversal can cost at most the loop's width for one sample,
      * all in one direction at worst: reversals x width x 0.1 s. */
     double reversals = 2 * 0.21 * 40.5 + 1; /* the faster swing, 0.21 Hz, over the record */
     double angle_bound = reversals * loop * 0.1;
-    /* Velocity: gravity resolved through the worst angle error for the whole record,
-     * plus the z accelerometer's half code (0.0145 m/s^2) for as long. */
-    double T = r.s[r.n - 1].t;
-    double velocity_bound = g * sin(worst_e * M_PI / 180) * T + 0.0145 * T;
-    printf("  bounds: rate %.3f deg/s (loop width %.3f), angle %.3f deg, velocity %.3f m/s\n",
-           rate_bound, loop, angle_bound, velocity_bound);
-    CHECK(worst_rate <= rate_bound);
-    CHECK(worst_e <= angle_bound);
-    CHECK(worst_v <= velocity_bound);
-    imd_kin_signals_free(&sig);
-    imd_table_free(&t);
+    static const imd_direction_rule rules[2] = {IMD_DIRECTION_PREVIOUS, IMD_DIRECTION_TURNS};
+    static const char *const names[2] = {"previous", "turns"};
+    static rows r;
+    for (int k = 0; k < 2; k++) {
+        double worst[3]; /* rate, Euler angle, velocity */
+        reduce(&set, decoded, nd, rules[k], &m, pos, g, rho, F, worst, &r);
+        CHECK(r.n > 400);
+        if (r.n == 0)
+            break;
+        /* Velocity: gravity resolved through the worst angle error for the whole
+         * record, plus the z accelerometer's half code (0.0145 m/s^2) for as long. */
+        double T = r.s[r.n - 1].t;
+        double velocity_bound = g * sin(worst[1] * M_PI / 180) * T + 0.0145 * T;
+        double rate_bound = rules[k] == IMD_DIRECTION_TURNS ? half_code : loop + half_code;
+        printf("chain motion -> codes -> listing -> decode -> calib (%s) -> kin, %d rows to %.1f s:\n"
+               "  worst rate %.3f deg/s, worst Euler angle %.3f deg, worst velocity %.3f m/s\n"
+               "  bounds: rate %.3f deg/s (loop width %.3f), angle %.3f deg, velocity %.3f m/s\n",
+               names[k], r.n, T, worst[0], worst[1], worst[2], rate_bound, loop, angle_bound,
+               velocity_bound);
+        CHECK(worst[0] <= rate_bound);
+        CHECK(worst[1] <= angle_bound);
+        CHECK(worst[2] <= velocity_bound);
+    }
     free(codes);
     free(ram);
     free(listing);
@@ -176,9 +203,9 @@ int main(void)
     return TEST_REPORT();
 }
 
-int keep(const imd_kin_state *s, void *u)
+static int keep(const imd_kin_state *s, void *u)
 {
-    struct { int n; imd_kin_state s[500]; } *r = u;
+    rows *r = u;
     if (r->n < 500)
         r->s[r->n++] = *s;
     return 0;
