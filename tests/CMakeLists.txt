@@ -334,10 +334,10 @@ imd_cli(e2e_20hz 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics ${
 # a reserved housekeeping region inside the data: skipped when packing and decoding
 imd_cli(e2e_reserved 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinematics tests/data/e2e/nofault-synth.ini tests/data/e2e/motion-drop.ini tests/data/e2e/f8-reserved.ini)
 # drop 2's reduction configuration with the seed's corrections, on a synthetic drop whose sensors
-# carry the seed's biases, to drop 2's touchdown: measured 1.14 deg, 0.30 m/s, 4.5 m (with the
-# seed's hysteresis rule 0.78 deg, 0.96 m/s, 19.0 m; with --no-bias 183 deg, 158 m/s): asserted
+# carry the seed's biases, to drop 2's touchdown: measured 0.78 deg, 0.31 m/s, 5.6 m (with the
+# seed's hysteresis rule 0.78 deg, 0.96 m/s, 19.0 m; with --no-bias 183 deg, 159 m/s): asserted
 # with half as much again as the worse of the two
-imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.7 1.5 29)
+imd_cli(e2e_drop02_biases 0 --stdout-has "within bounds" -- ${E2E} kinematics tests/data/e2e/drop02-synth.ini drops/drop02.ini calib/f8-layout.ini 1.2 1.5 29)
 # The whole loop on the demo drop, which drop 2's model flew (tests/cli/loop_checks.sh,
 # docs/compare.md "The loop"): sim from the truth's state flies the truth again (measured
 # 3.9e-6 deg, 1.3e-6 m); kin's initial conditions through sim and compare agree with the
