@@ -114,7 +114,7 @@ static int curve_work(imd_calib_set *set, const int *codes, long frames, int rul
         snprintf(label, sizeof label, "curve work only: C4.9, %s, branches by %s, inversion",
                  signal ? "still" : "swing", rules[rule]);
         bench_row("calib", label, (double)frames * 6.0, "readings", dt, 0);
-        printf("#   %s, %s: %.1f M readings/s of CPU time; checksum %.6g, %ld out of range "
+        printf("#   %s, %s: %.1f M readings/s of CPU time; checksum %.17g, %ld out of range "
                "(target: 20 M readings/s)\n", signal ? "still" : "swing", rules[rule],
                (double)frames * 6.0 / cpu / 1e6, sum, out_of_range);
         if (signal && !rule)

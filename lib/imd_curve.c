@@ -712,20 +712,21 @@ static uint64_t place_fit(const double *x0, const double *old, const double *sgn
         if (at[q] < lo || at[q] >= hi)
             quad_add(&fixed, t[q], x0[q] - ref);
     }
-    double bound = 0;
+    /* a bound within rounding of the limit is left to the candidates, whose
+     * sums run in another order */
+    double bound = 0, over = limit * (1 + 1e-9);
     if (fixed.g[0] > 3) {
         quad_invert(fixed.g, c, &det);
         bound = quad_residual(c, det, fixed.b, fixed.sxx);
-        if (bound > limit)
+        if (bound > over)
             return hi;
     }
     /* their steps against the branch are in every candidate's cost too (the
-     * noise's, on a still input); a bound within rounding of the limit is
-     * left to the candidates, whose sums run in another order */
+     * noise's, on a still input) */
     for (int q = 1; q < n; q++)
         if (at[q] < lo || at[q - 1] >= hi)
             bound += place_against(x0, sgn0, q, tol);
-    if (bound > limit * (1 + 1e-9))
+    if (bound > over)
         return hi;
     for (int q = 0; q < n; q++) {
         x[q] = x0[q], sgn[q] = sgn0[q];

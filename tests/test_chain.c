@@ -31,28 +31,46 @@ static void reduce(imd_calib_set *set, char *decoded, size_t nd, imd_direction_r
                    double worst[3], rows *r)
 {
     imd_err err = {0};
+    r->n = 0;
+    worst[0] = worst[1] = worst[2] = 0;
     const char *path = imd_test_file("imd_test_chain.csv", "");
     FILE *cal = fopen(path, "w"), *fp = fmemopen(decoded, nd, "rb");
+    CHECK(cal && fp);
     imd_in in;
-    imd_out out;
-    imd_channel_map map;
-    imd_calib_stats st;
-    CHECK_INT(imd_in_open_file(&in, fp, "chain", &err), IMD_OK);
-    CHECK_INT(imd_channel_map_read(&in, &map, &err), IMD_OK);
-    imd_out_init(&out, cal, path, NULL);
-    CHECK_INT(imd_calib_stream(set, &map, &in, &out, rule, &st, &err), IMD_OK);
-    imd_out_flush(&out, NULL);
-    imd_out_free(&out);
-    imd_in_close(&in);
-    fclose(fp);
-    fclose(cal);
-    CHECK_INT(st.flagged_rows, 0);
+    imd_status opened = cal && fp ? imd_in_open_file(&in, fp, "chain", &err) : IMD_EIO;
+    CHECK_INT(opened, IMD_OK);
+    if (opened == IMD_OK) {
+        imd_out out;
+        imd_channel_map map;
+        imd_calib_stats st = {0};
+        CHECK_INT(imd_channel_map_read(&in, &map, &err), IMD_OK);
+        imd_out_init(&out, cal, path, NULL);
+        CHECK_INT(imd_calib_stream(set, &map, &in, &out, rule, &st, &err), IMD_OK);
+        imd_out_flush(&out, NULL);
+        imd_out_free(&out);
+        imd_in_close(&in);
+        CHECK_INT(st.flagged_rows, 0);
+    }
+    if (fp)
+        fclose(fp);
+    if (cal)
+        fclose(cal);
+    if (opened != IMD_OK)
+        return;
 
     imd_table t;
-    CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
-    double rate;
+    imd_status read = imd_table_read(&t, path, &err);
+    CHECK_INT(read, IMD_OK);
+    if (read != IMD_OK)
+        return;
+    double rate = 0;
     imd_kin_signals sig;
-    CHECK_INT(imd_kin_signals_load(&sig, &t, NULL, &rate, &err), IMD_OK); /* every sample there */
+    imd_status loaded = imd_kin_signals_load(&sig, &t, NULL, &rate, &err);
+    CHECK_INT(loaded, IMD_OK); /* every sample there */
+    if (loaded != IMD_OK) {
+        imd_table_free(&t);
+        return;
+    }
     CHECK_NEAR(rate, 10, 0);
     imd_kin_config c;
     memset(&c, 0, sizeof c);
@@ -82,7 +100,6 @@ static void reduce(imd_calib_set *set, char *decoded, size_t nd, imd_direction_r
     imd_kin_signals_free(&sig);
     imd_table_free(&t);
 }
-
 
 int main(void)
 {
@@ -150,22 +167,35 @@ int main(void)
 
     imd_calib_sensor(&set, "dp")->zero_V = dp_zero_V;
     /* The bounds, from the quantisation and the hysteresis.
-     * Rates: within the sensitivity over half a code (under 0.2 deg/s, test_calib)
-     * plus, by the seed's rule, at a reversal, where the direction shows a sample
-     * late, the loop's width: the largest difference between the two branches'
-     * inputs at one output.  The turning points put every gyro reading of this clean
+     * Rates: within half a code, the most that half a converter step moves the
+     * input read on either branch of a gyro's curve (about 0.18 deg/s), plus, by
+     * the seed's rule, at a reversal, where the direction shows a sample late,
+     * the loop's width: the largest difference between the two branches' inputs
+     * at one output.  The turning points put every gyro reading of this clean
      * record on its branch: within half a code. */
-    const double half_code = 0.2;
-    double loop = 0;
+    double loop = 0, half_code = 0;
     for (int gyro = 0; gyro < 3; gyro++) {
-        const imd_curve *cu = &imd_calib_sensor(&set, channel[gyro])->curve;
+        const imd_sensor *sen = imd_calib_sensor(&set, channel[gyro]);
+        const imd_curve *cu = &sen->curve;
         const imd_branch *up = &cu->branch[IMD_RISING], *down = &cu->branch[IMD_FALLING];
+        double half = 0.5 * set.mV_per_code[L.mux[gyro]] * 1e-3 * sen->curve_per_volt;
         double lo = fmax(up->out_lo, down->out_lo), hi = fmin(up->out_hi, down->out_hi);
         for (int k = 0; k <= 1000; k++) {
             double o = lo + (hi - lo) * k / 1000, a, b;
             imd_branch_input(up, o, &a);
             imd_branch_input(down, o, &b);
             loop = fmax(loop, fabs(a - b));
+        }
+        for (int b = 0; b < 2; b++) {
+            const imd_branch *br = &cu->branch[b];
+            for (int k = 0; k <= 1000; k++) {
+                double o = br->out_lo + half + (br->out_hi - br->out_lo - 2 * half) * k / 1000;
+                double at, below, above;
+                imd_branch_input(br, o, &at);
+                imd_branch_input(br, o - half, &below);
+                imd_branch_input(br, o + half, &above);
+                half_code = fmax(half_code, fmax(fabs(at - below), fabs(above - at)));
+            }
         }
     }
     /* Angles: each reversal can cost at most the loop's width for one sample,
@@ -188,9 +218,10 @@ int main(void)
         double rate_bound = rules[k] == IMD_DIRECTION_TURNS ? half_code : loop + half_code;
         printf("chain motion -> codes -> listing -> decode -> calib (%s) -> kin, %d rows to %.1f s:\n"
                "  worst rate %.3f deg/s, worst Euler angle %.3f deg, worst velocity %.3f m/s\n"
-               "  bounds: rate %.3f deg/s (loop width %.3f), angle %.3f deg, velocity %.3f m/s\n",
-               names[k], r.n, T, worst[0], worst[1], worst[2], rate_bound, loop, angle_bound,
-               velocity_bound);
+               "  bounds: rate %.3f deg/s (loop width %.3f, half a code %.3f), angle %.3f deg, "
+               "velocity %.3f m/s\n",
+               names[k], r.n, T, worst[0], worst[1], worst[2], rate_bound, loop, half_code,
+               angle_bound, velocity_bound);
         CHECK(worst[0] <= rate_bound);
         CHECK(worst[1] <= angle_bound);
         CHECK(worst[2] <= velocity_bound);

@@ -599,6 +599,62 @@ static void test_window(const imd_curve *c)
     CHECK_INT(differ, 0);
 }
 
+/* The still signal of bench_calib (docs/calib.md, "Speed"): every inertial channel
+ * at mid-scale with Gaussian noise of 1.5 codes (xorshift64*, a sum of four
+ * uniforms), where the noise hides the loops, so that the zigzag turns at the
+ * noise's extremes and every turn is placed, and the chain weighs the hidden
+ * readings.  The curve work's output is pinned by a hash of its bits (FNV-1a):
+ * the shortcuts that spare work there (the placement's bounds, docs/calib.md
+ * "Speed") must leave every reading as it was.  A change that means to move
+ * these readings prints the new hash here. */
+static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
+{
+    enum { FRAMES = 100000 };
+    imd_series series[NCH];
+    const imd_sensor *sen[NCH];
+    int mux[NCH];
+    imd_err err = {0};
+    for (int c = 0; c < NCH; c++) {
+        sen[c] = imd_calib_sensor(set, chname[c]);
+        mux[c] = layout->mux[imd_layout_channel(layout, chname[c])];
+        double step = set->mV_per_code[mux[c]] * 1e-3 * sen[c]->curve_per_volt;
+        CHECK_INT(imd_series_init(&series[c], &sen[c]->curve, IMD_DIRECTION_TURNS,
+                                  IMD_CALIB_WINDOW, step, &err),
+                  IMD_OK);
+    }
+    uint64_t state = 0x9E3779B97F4A7C15u, hash = 0xcbf29ce484222325u;
+    long popped = 0;
+    for (long k = 0; k <= FRAMES; k++)
+        for (int c = 0; c < NCH; c++) {
+            if (k < FRAMES) {
+                double u = 0;
+                for (int i = 0; i < 4; i++) {
+                    state ^= state >> 12, state ^= state << 25, state ^= state >> 27;
+                    u += (double)((state * 0x2545F4914F6CDD1Du) >> 11) / 9007199254740992.0;
+                }
+                int code = 2064 + (int)lround((u - 2) * 1.5 * sqrt(3.0));
+                imd_series_push(&series[c],
+                                imd_calib_volts(set, mux[c], code) * sen[c]->curve_per_volt);
+            } else {
+                imd_series_end(&series[c]);
+            }
+            while (imd_series_ready(&series[c], k == FRAMES)) {
+                double in;
+                imd_series_pop(&series[c], &in);
+                unsigned char b[sizeof in];
+                memcpy(b, &in, sizeof in);
+                for (size_t i = 0; i < sizeof in; i++)
+                    hash = (hash ^ b[i]) * 0x100000001b3u;
+                popped++;
+            }
+        }
+    for (int c = 0; c < NCH; c++)
+        imd_series_free(&series[c]);
+    printf("still signal: %ld readings, hash %016llx\n", popped, (unsigned long long)hash);
+    CHECK_INT(popped, (long)FRAMES * NCH);
+    CHECK(hash == 0x85cfc6fa568807bfu);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -625,6 +681,7 @@ int main(void)
     test_still(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_closed();
     test_window(&imd_calib_sensor(&set, "p")->curve);
+    test_still_signal(&set, &layout);
     test_table(&set, &layout, &drop, 0);
     test_table(&set, &layout, &drop, 1);
     imd_calib_free(&set);
