@@ -78,6 +78,10 @@ foreach(page decode encode formats calib fftspec kin kinfit tutorial synth sim p
   set_tests_properties(doc_${page} PROPERTIES LABELS cli ENVIRONMENT
     "IMD_SOURCE_DIR=${PROJECT_SOURCE_DIR};IMD_TOOLS_DIR=$<TARGET_FILE_DIR:decode>")
 endforeach()
+# docs/calib.md's table of the hysteresis rules ("Measured") is the one test_hysteresis prints,
+# cell for cell
+add_test(NAME doc_calib_table COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/doc_table.sh
+  $<TARGET_FILE:test_hysteresis> ${PROJECT_SOURCE_DIR}/docs/calib.md)
 
 # The man pages' examples run (each must succeed, every stage of a pipeline), every option of
 # every tool is in its page, and no man page names the machine it was built on (roff's \- undone).
