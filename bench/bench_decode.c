@@ -142,7 +142,10 @@ int main(int argc, char **argv)
     char *decode = argv[1];
     const char *dir = argc > 2 ? argv[2] : "/tmp";
     const char *mib_env = getenv("BENCH_DECODE_MIB");
-    long mib = mib_env ? atol(mib_env) : 26;
+    char *mib_end = NULL;
+    long mib = mib_env ? strtol(mib_env, &mib_end, 10) : 26;
+    if (mib_env && (mib_end == mib_env || *mib_end))
+        mib = 26; /* not a number */
     if (mib < 1 || mib > 200)
         mib = 26;
     char big_layout[512], big[512], f8_layout[512], f8[512], ram[64], data[64], ref[512],

@@ -39,6 +39,24 @@ static double from_bits(uint64_t b)
     return d;
 }
 
+static uint64_t bits_of(double d)
+{
+    uint64_t b;
+    memcpy(&b, &d, sizeof b);
+    return b;
+}
+
+/* argument i as a whole number into *v, which keeps its default where there is none;
+ * 0 where the argument is not one */
+static int number_arg(int argc, char **argv, int i, long *v)
+{
+    if (argc <= i)
+        return 1;
+    char *end;
+    *v = strtol(argv[i], &end, 10);
+    return end != argv[i] && !*end;
+}
+
 static double value(long i)
 {
     switch (i % 6) {
@@ -70,9 +88,12 @@ static double value(long i)
 
 int main(int argc, char **argv)
 {
-    long n = argc > 1 ? atol(argv[1]) : 300000000L;
-    if (argc > 2)
-        state += 0x9E3779B97F4A7C15ULL * (uint64_t)atol(argv[2]);
+    long n = 300000000L, seed = 0;
+    if (!number_arg(argc, argv, 1, &n) || !number_arg(argc, argv, 2, &seed)) {
+        fprintf(stderr, "usage: check_num [N [SEED]] (whole numbers)\n");
+        return 2;
+    }
+    state += 0x9E3779B97F4A7C15ULL * (uint64_t)seed;
     long bad_format = 0, bad_read = 0, fallback = 0, reads = 0;
     double t_ours = 0, t_libc = 0;
     char a[IMD_NUM_BUF], b[IMD_NUM_BUF];
@@ -101,7 +122,7 @@ int main(int argc, char **argv)
             char *e1, *e2;
             double x = imd_num_strtod(texts[k], &e1), y = strtod(texts[k], &e2);
             reads++;
-            if (memcmp(&x, &y, sizeof x) != 0 || e1 != e2) {
+            if (bits_of(x) != bits_of(y) || e1 != e2) {
                 if (bad_read++ < 10)
                     printf("read \"%s\": %a, strtod %a\n", texts[k], x, y);
             }
@@ -113,8 +134,9 @@ int main(int argc, char **argv)
     }
     printf("check_num: %ld values formatted, %ld mismatches; %ld strings read, %ld mismatches\n",
            n, bad_format, reads, bad_read);
+    long sampled = n / 64 + 1; /* every 64th value */
     printf("check_num: %.5f%% of the sampled values went to the fallback\n",
-           100.0 * (double)fallback / (double)(n / 64 + 1));
+           100.0 * (double)fallback / (double)sampled);
     printf("check_num: imd_num_format %.1f ns a value, snprintf and strtod %.1f ns (with the "
            "clock's overhead)\n",
            1e9 * t_ours / (double)n, 1e9 * t_libc / (double)n);

@@ -5,11 +5,22 @@
 #define IMD_TEST_H
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 static int imd_test_passed, imd_test_failed;
+
+/* a and b the same to the bit (a NaN the same as the same NaN): the tests' comparisons of
+ * results that must not move at all */
+static inline int imd_test_same_bits(double a, double b)
+{
+    uint64_t x, y;
+    memcpy(&x, &a, sizeof x);
+    memcpy(&y, &b, sizeof y);
+    return x == y;
+}
 
 #define CHECK(cond)                                                                            \
     do {                                                                                       \

@@ -102,7 +102,7 @@ static void test_same_as_gsl(const char *file, double per_volt)
             CHECK_INT(gsl_interp_eval_e(b->inverse, b->out_sorted, b->in_by_out, out, NULL, &ref),
                       GSL_SUCCESS);
             checked++;
-            if (memcmp(&mine, &ref, sizeof mine) != 0) {
+            if (!imd_test_same_bits(mine, ref)) {
                 if (differ++ < 3)
                     fprintf(stderr, "  %s: output %.17g: %.17g, GSL %.17g\n", file, out, mine, ref);
             }

@@ -209,9 +209,17 @@ static const char *scaled(double scale, int mix)
     char line[256];
     int row = 0;
     while (fgets(line, sizeof line, in)) {
-        double t, a, b;
-        if (sscanf(line, "%lf,%lf,%lf,", &t, &a, &b) == 3) {
-            fprintf(out, "%.17g,%.17g,%.17g,\n", t, a * scale, mix && row % 2 ? 1e-300 : b);
+        /* a row: three numbers, each ended by a comma (the header is none) */
+        double v[3];
+        char *p = line, *end = line;
+        int k = 0;
+        for (; k < 3; k++, p = end + 1) {
+            v[k] = strtod(p, &end);
+            if (end == p || *end != ',')
+                break;
+        }
+        if (k == 3) {
+            fprintf(out, "%.17g,%.17g,%.17g,\n", v[0], v[1] * scale, mix && row % 2 ? 1e-300 : v[2]);
             row++;
         } else {
             fputs(line, out);

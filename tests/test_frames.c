@@ -164,8 +164,10 @@ static void test_fault_filter(void)
     imd_frame_geometry g = imd_frame_geometry_of(&L);
     int n = (int)g.frames * 4;
     int *truth = malloc(sizeof(int) * (size_t)n), *faulty = malloc(sizeof(int) * (size_t)n);
-    for (int i = 0; i < n; i++) /* smooth signals around mid-scale */
-        truth[i] = 2048 + (int)(120 * sin(0.3 * (i / 4) + i % 4));
+    for (int i = 0; i < n; i++) { /* smooth signals around mid-scale */
+        int frame = i / 4;
+        truth[i] = 2048 + (int)(120 * sin(0.3 * frame + i % 4));
+    }
     memcpy(faulty, truth, sizeof(int) * (size_t)n);
     /* inject the fault (+256) into every third reading of r and ax, everywhere:
      * the filter must undo it inside the region and leave it outside */
@@ -200,8 +202,12 @@ static void test_fault_filter(void)
 
     imd_frame_reader r;
     imd_frame_reader_init(&r, &L, &img, 1);
-    int code[IMD_MAX_CHANNELS], flags[IMD_MAX_CHANNELS], k = 0, wrong = 0, flagged = 0;
+    int code[IMD_MAX_CHANNELS], flags[IMD_MAX_CHANNELS], k = 0, wrong = 0, flagged = 0, extra = 0;
     while (imd_frame_next(&r, code, flags)) {
+        if (k * 4 + 3 >= n) { /* more frames than were packed */
+            extra++;
+            break;
+        }
         for (int c = 0; c < 4; c++) {
             int i = k * 4 + c;
             uint64_t b0 = L.data.first + (uint64_t)(i / 2 * 3 + i % 2);
@@ -214,6 +220,7 @@ static void test_fault_filter(void)
         }
         k++;
     }
+    CHECK_INT(extra, 0);
     CHECK_INT(wrong, 0);
     CHECK_INT(flagged, injected_in);
     CHECK_INT(r.stats.corrected[2] + r.stats.corrected[3], injected_in);
@@ -221,12 +228,17 @@ static void test_fault_filter(void)
 
     /* the filter off: codes as stored */
     imd_frame_reader_init(&r, &L, &img, 0);
-    k = wrong = 0;
+    k = wrong = extra = 0;
     while (imd_frame_next(&r, code, flags)) {
+        if (k * 4 + 3 >= n) {
+            extra++;
+            break;
+        }
         for (int c = 0; c < 4; c++)
             wrong += code[c] != faulty[k * 4 + c] || flags[c];
         k++;
     }
+    CHECK_INT(extra, 0);
     CHECK_INT(wrong, 0);
     imd_image_free(&img);
     free(truth);

@@ -91,7 +91,7 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
             for (uint64_t i = 0; i <= tr.frames; i++) {
                 if (i < tr.frames) {
                     uint64_t at = i * (uint64_t)layout->nchannels + (uint64_t)ch;
-                    int code = tr.codes[at], b = tr.branch[at];
+                    int code = tr.codes[at], b = (int)tr.branch[at]; /* -1 where none */
                     double out = code == 0 || code == 4095
                                      ? NAN
                                      : imd_calib_volts(set, mux, code) * sen->curve_per_volt;
@@ -372,7 +372,7 @@ static void test_edges(const imd_curve *c)
         double want = NAN;
         if (!isnan(back[i]))
             imd_curve_input(c, &h, back[i], &want);
-        wrong += memcmp(&want, &in2[i], sizeof want) != 0 && !(isnan(want) && isnan(in2[i]));
+        wrong += !imd_test_same_bits(want, in2[i]) && !(isnan(want) && isnan(in2[i]));
     }
     CHECK_INT(wrong, 0);
 }
@@ -590,8 +590,7 @@ static void test_window(const imd_curve *c)
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
         imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
         weighed += in[1][i] != a && in[1][i] != b && in[1][i] != 0.5 * (a + b);
-        differ += memcmp(&in[0][i], &in[1][i], sizeof(double)) != 0 ||
-                  memcmp(&in[2][i], &in[1][i], sizeof(double)) != 0;
+        differ += !imd_test_same_bits(in[0][i], in[1][i]) || !imd_test_same_bits(in[2][i], in[1][i]);
     }
     printf("window: %d of %d readings weighed; %d differ between the windows\n", weighed, LONG,
            differ);

@@ -303,7 +303,7 @@ static void test_same_as_gsl(void)
                                        ? 0 : gsl_interp_eval_deriv(ip, t, y, at, NULL);
                 double slope, v = imd_kin_signal_at(&sig, k, at, &slope);
                 checked++;
-                if (memcmp(&v, &ref, sizeof v) != 0 || memcmp(&slope, &ref_slope, sizeof v) != 0)
+                if (!imd_test_same_bits(v, ref) || !imd_test_same_bits(slope, ref_slope))
                     if (differ++ < 3)
                         fprintf(stderr, "  series %d at %.17g: %.17g %.17g, GSL %.17g %.17g\n", k,
                                 at, v, slope, ref, ref_slope);

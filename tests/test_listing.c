@@ -23,7 +23,8 @@ static void setup(void)
     /* every code value appears; the fault channels stay smooth */
     for (uint64_t i = 0; i < nframes * 8; i++) {
         int c = (int)(i % 8);
-        double t = (double)(i / 8) / 10;
+        uint64_t frame = i / 8;
+        double t = (double)frame / 10;
         truth[i] = (c == 2 || c == 3 || c == 5) ? 2048 + (int)(400 * sin(0.7 * t + c))
                                                  : (int)((i * 2654435761u) % 4096);
     }

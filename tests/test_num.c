@@ -31,7 +31,7 @@ static void check_read(const char *s)
     char *e1, *e2;
     double a = imd_num_strtod(s, &e1), b = strtod(s, &e2);
     checked++;
-    if (memcmp(&a, &b, sizeof a) != 0 || e1 != e2) {
+    if (!imd_test_same_bits(a, b) || e1 != e2) {
         if (mismatches++ < 10)
             fprintf(stderr, "read \"%s\": %a (end +%td), strtod %a (end +%td)\n", s, a, e1 - s, b,
                     e2 - s);
