@@ -17,6 +17,7 @@
 #include <gsl/gsl_errno.h>
 
 #include "bench.h"
+#include "bench_still.h"
 #include "imd_calib.h"
 
 /* a 0.23 Hz swing of +-600 codes about mid-scale, channel c of frame k */
@@ -37,19 +38,6 @@ static int write_stream(void *arg)
         fprintf(fp, "%g,%d,%d,%d,%d,%d,%d,%ld,2065,\n", (double)k / 10.0, swing(k, 0), swing(k, 1),
                 swing(k, 2), swing(k, 3), swing(k, 4), swing(k, 5), 2100 + k % 500);
     return fclose(fp) != 0;
-}
-
-/* a still input within the noise: mid-scale with Gaussian noise of 1.5 codes
- * (a sum of four uniforms, by xorshift64*), where the noise hides the loops:
- * the hidden stretches' chain, the costliest reading of the turning points */
-static int still(uint64_t *state)
-{
-    double u = 0;
-    for (int i = 0; i < 4; i++) {
-        *state ^= *state >> 12, *state ^= *state << 25, *state ^= *state >> 27;
-        u += (double)((*state * 0x2545F4914F6CDD1Du) >> 11) / 9007199254740992.0;
-    }
-    return 2064 + (int)lround((u - 2) * 1.5 * sqrt(3.0));
 }
 
 static const char *const names[] = {"p", "q", "r", "ax", "ay", "az"};
@@ -170,10 +158,10 @@ int main(int argc, char **argv)
     if (!codes)
         return 1;
     for (int signal = 0; signal < 2; signal++) {
-        uint64_t state = 0x9E3779B97F4A7C15u;
+        uint64_t state = BENCH_STILL_SEED;
         for (long k = 0; k < FRAMES; k++)
             for (int c = 0; c < 6; c++)
-                codes[k * 6 + c] = signal ? still(&state) : swing(k, c);
+                codes[k * 6 + c] = signal ? bench_still_code(&state) : swing(k, c);
         for (int rule = 0; rule < 2; rule++)
             bad |= curve_work(&set, codes, FRAMES, rule, signal);
     }

@@ -8,6 +8,8 @@ foreach(t frames tape stream layout listing opt ini curve calib spectrum kin fit
     IMD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME unit_${t} COMMAND test_${t})
 endforeach()
+# test_hysteresis pins the curve work on bench_calib's still signal (bench/bench_still.h)
+target_include_directories(test_hysteresis PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 
 # imd_num against libc on a million values drawn at random (bench/check_num.c;
 # its long run is the target check-num)

@@ -15,6 +15,7 @@
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
+#include "bench_still.h"
 #include "imd_synth.h"
 #include "imd_test.h"
 
@@ -590,7 +591,8 @@ static void test_window(const imd_curve *c)
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
         imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
         weighed += in[1][i] != a && in[1][i] != b && in[1][i] != 0.5 * (a + b);
-        differ += !imd_test_same_bits(in[0][i], in[1][i]) || !imd_test_same_bits(in[2][i], in[1][i]);
+        differ += !imd_test_same_bits(in[0][i], in[1][i]) ||
+                  !imd_test_same_bits(in[2][i], in[1][i]);
     }
     printf("window: %d of %d readings weighed; %d differ between the windows\n", weighed, LONG,
            differ);
@@ -598,9 +600,9 @@ static void test_window(const imd_curve *c)
     CHECK_INT(differ, 0);
 }
 
-/* The still signal of bench_calib (docs/calib.md, "Speed"): every inertial channel
- * at mid-scale with Gaussian noise of 1.5 codes (xorshift64*, a sum of four
- * uniforms), where the noise hides the loops, so that the zigzag turns at the
+/* The still signal of bench_calib (bench/bench_still.h; docs/calib.md, "Speed"), here
+ * through this test's set: every inertial channel at mid-scale with Gaussian noise of
+ * 1.5 codes, where the noise hides the loops, so that the zigzag turns at the
  * noise's extremes and every turn is placed, and the chain weighs the hidden
  * readings.  The curve work's output is pinned by a hash of its bits (FNV-1a):
  * the shortcuts that spare work there (the placement's bounds, docs/calib.md
@@ -621,17 +623,12 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
                                   IMD_CALIB_WINDOW, step, &err),
                   IMD_OK);
     }
-    uint64_t state = 0x9E3779B97F4A7C15u, hash = 0xcbf29ce484222325u;
+    uint64_t state = BENCH_STILL_SEED, hash = 0xcbf29ce484222325u;
     long popped = 0;
     for (long k = 0; k <= FRAMES; k++)
         for (int c = 0; c < NCH; c++) {
             if (k < FRAMES) {
-                double u = 0;
-                for (int i = 0; i < 4; i++) {
-                    state ^= state >> 12, state ^= state << 25, state ^= state >> 27;
-                    u += (double)((state * 0x2545F4914F6CDD1Du) >> 11) / 9007199254740992.0;
-                }
-                int code = 2064 + (int)lround((u - 2) * 1.5 * sqrt(3.0));
+                int code = bench_still_code(&state);
                 imd_series_push(&series[c],
                                 imd_calib_volts(set, mux[c], code) * sen[c]->curve_per_volt);
             } else {
