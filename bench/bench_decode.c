@@ -144,10 +144,8 @@ int main(int argc, char **argv)
     const char *mib_env = getenv("BENCH_DECODE_MIB");
     char *mib_end = NULL;
     long mib = mib_env ? strtol(mib_env, &mib_end, 10) : 26;
-    if (mib_env && (mib_end == mib_env || *mib_end))
-        mib = 26; /* not a number */
-    if (mib < 1 || mib > 200)
-        mib = 26;
+    if ((mib_env && (mib_end == mib_env || *mib_end)) || mib < 1 || mib > 200)
+        mib = 26; /* not a number of MiB it takes */
     char big_layout[512], big[512], f8_layout[512], f8[512], ram[64], data[64], ref[512],
         fixed[512], fix_cmd[1024];
     snprintf(ref, sizeof ref, "%s/bench-xxd-ref.bin", dir);

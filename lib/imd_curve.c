@@ -722,7 +722,8 @@ static uint64_t place_fit(const double *x0, const double *old, const double *sgn
             return hi;
     }
     /* their steps against the branch are in every candidate's cost too (the
-     * noise's, on a still input) */
+     * noise's, on a still input); summed only past the residual's test, at
+     * which a swing's tries stop */
     for (int q = 1; q < n; q++)
         if (at[q] < lo || at[q - 1] >= hi)
             bound += place_against(x0, sgn0, q, tol);

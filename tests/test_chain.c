@@ -80,10 +80,8 @@ static void reduce(imd_calib_set *set, char *decoded, size_t nd, imd_direction_r
     memcpy(c.accel_pos, pos, sizeof c.accel_pos);
     c.t_sub = -1, c.z_cp = c.z_ref = -3, c.z_nose = 0.4, c.step = 0.1;
     imd_kin_result res;
-    r->n = 0;
     CHECK_INT(imd_kin_run(&c, &sig, keep, r, &res, &err), IMD_OK);
 
-    worst[0] = worst[1] = worst[2] = 0;
     for (int i = 0; i < r->n; i++) {
         double ea[3], d[3], v[3], w[3];
         imd_motion_euler(m, r->s[i].t, ea, d);
@@ -186,8 +184,8 @@ int main(void)
             imd_branch_input(down, o, &b);
             loop = fmax(loop, fabs(a - b));
         }
-        for (int b = 0; b < 2; b++) {
-            const imd_branch *br = &cu->branch[b];
+        for (int which = 0; which < 2; which++) {
+            const imd_branch *br = &cu->branch[which];
             for (int k = 0; k <= 1000; k++) {
                 double o = br->out_lo + half + (br->out_hi - br->out_lo - 2 * half) * k / 1000;
                 double at, below, above;
@@ -237,7 +235,7 @@ int main(void)
 static int keep(const imd_kin_state *s, void *u)
 {
     rows *r = u;
-    if (r->n < 500)
+    if (r->n < (int)(sizeof r->s / sizeof r->s[0]))
         r->s[r->n++] = *s;
     return 0;
 }
