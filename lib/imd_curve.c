@@ -461,7 +461,13 @@ imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule
     s->rising = malloc(nslots * sizeof *s->rising);
     s->branch = malloc(nslots);
     s->blind = calloc(nslots, 1);
-    if (!s->out || !s->r || !s->f || !s->rising || !s->branch || !s->blind) {
+    /* (the seed's rule inverts on one branch as it goes: it keeps no memo) */
+    int memo = rule == IMD_DIRECTION_TURNS;
+    s->memo = memo ? malloc(sizeof *s->memo << IMD_SERIES_MEMO_BITS) : NULL;
+    for (size_t m = 0; s->memo && m < (size_t)1 << IMD_SERIES_MEMO_BITS; m++)
+        s->memo[m].out = NAN; /* (NAN equals no output, itself included: every slot empty) */
+    if (!s->out || !s->r || !s->f || !s->rising || !s->branch || !s->blind ||
+        (memo && !s->memo)) {
         imd_series_free(s);
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
@@ -483,6 +489,7 @@ void imd_series_free(imd_series *s)
     free(s->rising);
     free(s->branch);
     free(s->blind);
+    free(s->memo);
     memset(s, 0, sizeof *s);
 }
 
@@ -1065,8 +1072,19 @@ void imd_series_push(imd_series *s, double out)
         return;
     }
     const imd_branch *up = &s->curve->branch[IMD_RISING], *down = &s->curve->branch[IMD_FALLING];
-    double r = out >= up->out_lo && out <= up->out_hi ? branch_eval(up, out) : NAN;
-    double f = out >= down->out_lo && out <= down->out_hi ? branch_eval(down, out) : NAN;
+    /* both branches' inputs, from the memo where this output was inverted
+     * before: the outputs are a converter's codes, a few thousand values */
+    uint64_t bits;
+    memcpy(&bits, &out, sizeof bits);
+    imd_memo *mo = &s->memo[(bits * 0x9E3779B97F4A7C15u) >> (64 - IMD_SERIES_MEMO_BITS)];
+    double r, f;
+    if (mo->out == out) {
+        r = mo->r, f = mo->f;
+    } else {
+        r = out >= up->out_lo && out <= up->out_hi ? branch_eval(up, out) : NAN;
+        f = out >= down->out_lo && out <= down->out_hi ? branch_eval(down, out) : NAN;
+        mo->out = out, mo->r = r, mo->f = f;
+    }
     s->r[i] = r, s->f[i] = f;
     double m = 0.5 * (r + f);
     if (!isnan(m))
@@ -1125,6 +1143,18 @@ void imd_series_end(imd_series *s)
  * runs over spans of CHAIN_SPAN readings about blocks of CHAIN_BLOCK,
  * within what the ring keeps. */
 
+/* Two weights of the chain's passes, kept within range (their ratio is what
+ * counts): both scaled by 2^-500 when either passes 2^500, by 2^500 when
+ * both fall below 2^-500.  A step moves a weight by a reading's likelihood
+ * ratio, within e^+-CHAIN_LOG_MOST, about 2^+-72. */
+static inline void chain_rescale(double *a, double *b)
+{
+    if (*a > 0x1p500 || *b > 0x1p500)
+        *a *= 0x1p-500, *b *= 0x1p-500;
+    if (*a < 0x1p-500 && *b < 0x1p-500)
+        *a *= 0x1p500, *b *= 0x1p500;
+}
+
 /* The chances of the rising branch for the readings from k on (CHAIN_BLOCK,
  * fewer at the record's end), into s->rising; a half where the model fails. */
 static void chain_block(imd_series *s, uint64_t k)
@@ -1139,7 +1169,7 @@ static void chain_block(imd_series *s, uint64_t k)
     for (uint64_t i = k; i < end; i++)
         s->rising[slot(s, i)] = 0.5;
     int n = (int)(hi - lo);
-    double mid[CHAIN_SPAN], z[CHAIN_SPAN], hw[CHAIN_SPAN], lambda[CHAIN_SPAN], pred[CHAIN_SPAN];
+    double mid[CHAIN_SPAN], z[CHAIN_SPAN], hw[CHAIN_SPAN], lambda[CHAIN_SPAN];
     signed char sgn[CHAIN_SPAN];
     unsigned char use[CHAIN_SPAN] = {0}; /* (cppcheck cannot see n > 0) */
     /* each reading's m, half loop and side: -1 where the rising branch's
@@ -1203,23 +1233,28 @@ static void chain_block(imd_series *s, uint64_t k)
         double llr = 2 * sgn[q] * z[q] * hw[q] / (sigma * sigma);
         lambda[q] = exp(fmin(fmax(llr, -CHAIN_LOG_MOST), CHAIN_LOG_MOST)); /* (1: no m) */
     }
-    /* forward: the chance of rising from the readings before q */
-    double fwd = 0.5;
+    /* forward: the chance of rising from the readings before q, carried as
+     * unnormalised weights (up, down) so that no division is on the
+     * recursion's path */
+    double up = 0.5, down = 0.5, pu[CHAIN_SPAN], pd[CHAIN_SPAN];
     for (int q = 0; q < n; q++) {
-        pred[q] = q ? fwd * (1 - rho) + (1 - fwd) * rho : 0.5;
-        fwd = pred[q] * lambda[q] / (pred[q] * lambda[q] + 1 - pred[q]);
+        double u = up * (1 - rho) + down * rho, d = up * rho + down * (1 - rho);
+        pu[q] = u, pd[q] = d;
+        up = u * lambda[q], down = d;
+        chain_rescale(&up, &down);
     }
     /* backward: from the readings after q, joined with the forward one
      * (q's own reading in neither) */
-    double back = 0.5;
+    double bu = 0.5, bd = 0.5;
     for (int q = n - 1; q >= 0; q--) {
         uint64_t i = lo + (uint64_t)q;
         if (i >= k && i < end) {
-            double up = pred[q] * back, down = (1 - pred[q]) * (1 - back);
-            s->rising[slot(s, i)] = up / (up + down);
+            double ru = pu[q] * bu, rd = pd[q] * bd;
+            s->rising[slot(s, i)] = ru / (ru + rd);
         }
-        double e = lambda[q] * back / (lambda[q] * back + 1 - back);
-        back = e * (1 - rho) + (1 - e) * rho;
+        double eu = lambda[q] * bu, ed = bd;
+        bu = eu * (1 - rho) + ed * rho, bd = eu * rho + ed * (1 - rho);
+        chain_rescale(&bu, &bd);
     }
 }
 

@@ -105,6 +105,13 @@ typedef enum imd_direction_rule {
  * readings later, and memory is twice the window's, whatever the record's
  * length. */
 #define IMD_SERIES_ORDERS 7
+/* The memo of both branches' inputs for an output (IMD_DIRECTION_TURNS):
+ * 2^IMD_SERIES_MEMO_BITS slots, one output each, chosen by a hash of its
+ * bits (a 12-bit converter's codes: most find their own). */
+#define IMD_SERIES_MEMO_BITS 12
+typedef struct imd_memo {
+    double out, r, f; /* an output (NAN: none yet) and its inputs on each branch */
+} imd_memo;
 
 typedef struct imd_series {
     const imd_curve *curve;
@@ -119,6 +126,7 @@ typedef struct imd_series {
                              IMD_DIRECTION_PREVIOUS, r is the seed's answer */
     signed char *branch;  /* IMD_RISING, IMD_FALLING, or -1: not known (the mean of both) */
     unsigned char *blind; /* 1: the noise hides the loop there: both branches weighed */
+    imd_memo *memo;       /* both branches' inputs of outputs seen (IMD_DIRECTION_TURNS) */
     double *rising;       /* there, the chance of the rising branch (imd_series_hidden) */
     uint64_t hidden_end;  /* the readings before it have their chance */
     uint64_t pushed, judged, popped;

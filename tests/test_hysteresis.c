@@ -600,6 +600,43 @@ static void test_window(const imd_curve *c)
     CHECK_INT(differ, 0);
 }
 
+/* The memo of both branches' inputs (imd_curve.h): each reading's inputs as
+ * the branches give them, to the bit, whatever the memo held.  More distinct
+ * outputs than the memo has slots (so that outputs share slots and push each
+ * other out), each met several times in a scrambled order, with outputs
+ * outside the branches, both zeros, and none (NAN) among them. */
+static void test_memo(const imd_curve *c)
+{
+    enum { DISTINCT = 3 << IMD_SERIES_MEMO_BITS, PUSHES = 8 * DISTINCT };
+    const imd_branch *up = &c->branch[IMD_RISING], *down = &c->branch[IMD_FALLING];
+    double lo = fmin(up->out_lo, down->out_lo), hi = fmax(up->out_hi, down->out_hi);
+    imd_series s;
+    imd_err err = {0};
+    CHECK_INT(imd_series_init(&s, c, IMD_DIRECTION_TURNS, 0, 1.218, &err), IMD_OK);
+    uint64_t state = 12345;
+    long same = 0;
+    for (long k = 0; k < PUSHES; k++) {
+        state = state * 6364136223846793005u + 1442695040888963407u;
+        long v = (long)((state >> 33) % DISTINCT);
+        /* the values spread a little beyond both branches' outputs */
+        double out = v == 0 ? NAN : v == 1 ? 0.0 : v == 2 ? -0.0
+                     : lo - 0.05 * (hi - lo) + 1.1 * (hi - lo) * (double)v / DISTINCT;
+        imd_series_push(&s, out);
+        size_t i = (size_t)((s.pushed - 1) & (s.ring - 1));
+        double r, f;
+        imd_branch_input(up, out, &r);
+        imd_branch_input(down, out, &f);
+        same += imd_test_same_bits(s.r[i], r) && imd_test_same_bits(s.f[i], f);
+        while (imd_series_ready(&s, 0)) {
+            double in;
+            imd_series_pop(&s, &in);
+        }
+    }
+    printf("memo: %ld of %d readings inverted as the branches give them\n", same, PUSHES);
+    CHECK_INT(same, PUSHES);
+    imd_series_free(&s);
+}
+
 /* The still signal of bench_calib (bench/bench_still.h; docs/calib.md, "Speed"), here
  * through this test's set: every inertial channel at mid-scale with Gaussian noise of
  * 1.5 codes, where the noise hides the loops, so that the zigzag turns at the
@@ -648,7 +685,7 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
         imd_series_free(&series[c]);
     printf("still signal: %ld readings, hash %016llx\n", popped, (unsigned long long)hash);
     CHECK_INT(popped, (long)FRAMES * NCH);
-    CHECK(hash == 0x85cfc6fa568807bfu);
+    CHECK(hash == 0xba7673669a0dce42u);
 }
 
 int main(void)
@@ -677,6 +714,7 @@ int main(void)
     test_still(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_closed();
     test_window(&imd_calib_sensor(&set, "p")->curve);
+    test_memo(&imd_calib_sensor(&set, "p")->curve);
     test_still_signal(&set, &layout);
     test_table(&set, &layout, &drop, 0);
     test_table(&set, &layout, &drop, 1);
