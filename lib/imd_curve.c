@@ -463,9 +463,13 @@ imd_status imd_series_init(imd_series *s, const imd_curve *c, imd_direction_rule
     s->blind = calloc(nslots, 1);
     /* (the seed's rule inverts on one branch as it goes: it keeps no memo) */
     int memo = rule == IMD_DIRECTION_TURNS;
-    s->memo = memo ? malloc(sizeof *s->memo << IMD_SERIES_MEMO_BITS) : NULL;
-    for (size_t m = 0; s->memo && m < (size_t)1 << IMD_SERIES_MEMO_BITS; m++)
-        s->memo[m].out = NAN; /* (NAN equals no output, itself included: every slot empty) */
+    s->memo = memo ? malloc(IMD_SERIES_MEMO_SLOTS * sizeof *s->memo) : NULL;
+    /* every slot empty: NAN's bits, and the inputs that inverting NAN gives */
+    const double none = NAN;
+    for (size_t m = 0; s->memo && m < IMD_SERIES_MEMO_SLOTS; m++) {
+        memcpy(&s->memo[m].bits, &none, sizeof none);
+        s->memo[m].r = s->memo[m].f = NAN;
+    }
     if (!s->out || !s->r || !s->f || !s->rising || !s->branch || !s->blind ||
         (memo && !s->memo)) {
         imd_series_free(s);
@@ -1071,19 +1075,22 @@ void imd_series_push(imd_series *s, double out)
             imd_curve_input(s->curve, &s->seed, out, &s->r[i]);
         return;
     }
-    const imd_branch *up = &s->curve->branch[IMD_RISING], *down = &s->curve->branch[IMD_FALLING];
+    const imd_branch *rising = &s->curve->branch[IMD_RISING];
+    const imd_branch *falling = &s->curve->branch[IMD_FALLING];
     /* both branches' inputs, from the memo where this output was inverted
-     * before: the outputs are a converter's codes, a few thousand values */
+     * before (the outputs are a converter's codes, a few thousand values);
+     * the slot by Fibonacci hashing: the bits times 2^64 over the golden
+     * ratio, the product's top bits */
     uint64_t bits;
     memcpy(&bits, &out, sizeof bits);
     imd_memo *mo = &s->memo[(bits * 0x9E3779B97F4A7C15u) >> (64 - IMD_SERIES_MEMO_BITS)];
     double r, f;
-    if (mo->out == out) {
+    if (mo->bits == bits) {
         r = mo->r, f = mo->f;
     } else {
-        r = out >= up->out_lo && out <= up->out_hi ? branch_eval(up, out) : NAN;
-        f = out >= down->out_lo && out <= down->out_hi ? branch_eval(down, out) : NAN;
-        mo->out = out, mo->r = r, mo->f = f;
+        imd_branch_input(rising, out, &r);
+        imd_branch_input(falling, out, &f);
+        mo->bits = bits, mo->r = r, mo->f = f;
     }
     s->r[i] = r, s->f[i] = f;
     double m = 0.5 * (r + f);
@@ -1143,16 +1150,20 @@ void imd_series_end(imd_series *s)
  * runs over spans of CHAIN_SPAN readings about blocks of CHAIN_BLOCK,
  * within what the ring keeps. */
 
-/* Two weights of the chain's passes, kept within range (their ratio is what
- * counts): both scaled by 2^-500 when either passes 2^500, by 2^500 when
- * both fall below 2^-500.  A step moves a weight by a reading's likelihood
- * ratio, within e^+-CHAIN_LOG_MOST, about 2^+-72. */
-static inline void chain_rescale(double *a, double *b)
+/* A pass's two weights, rising and falling, kept within range (only their
+ * ratio counts): both scaled by 2^-500 when either passes 2^500, by 2^500
+ * when both fall below 2^-500.  A step mixes into each at least
+ * CHAIN_RHO_LEAST (about 2^-7) of the other and multiplies the rising one by
+ * a reading's likelihood ratio, within e^+-CHAIN_LOG_MOST (about 2^+-72):
+ * the larger weight stays within about 2^+-500, the smaller within 2^-80 of
+ * it, and a prediction times a backward weight (a reading's chance, joined)
+ * within a double's normal range. */
+static inline void chain_rescale(double *rise, double *fall)
 {
-    if (*a > 0x1p500 || *b > 0x1p500)
-        *a *= 0x1p-500, *b *= 0x1p-500;
-    if (*a < 0x1p-500 && *b < 0x1p-500)
-        *a *= 0x1p500, *b *= 0x1p500;
+    if (*rise > 0x1p500 || *fall > 0x1p500)
+        *rise *= 0x1p-500, *fall *= 0x1p-500;
+    if (*rise < 0x1p-500 && *fall < 0x1p-500)
+        *rise *= 0x1p500, *fall *= 0x1p500;
 }
 
 /* The chances of the rising branch for the readings from k on (CHAIN_BLOCK,
@@ -1234,27 +1245,29 @@ static void chain_block(imd_series *s, uint64_t k)
         lambda[q] = exp(fmin(fmax(llr, -CHAIN_LOG_MOST), CHAIN_LOG_MOST)); /* (1: no m) */
     }
     /* forward: the chance of rising from the readings before q, carried as
-     * unnormalised weights (up, down) so that no division is on the
-     * recursion's path */
-    double up = 0.5, down = 0.5, pu[CHAIN_SPAN], pd[CHAIN_SPAN];
+     * unnormalised weights of each branch so that no division is on the
+     * recursion's path: the prediction for q (pred_*) and, with q's own
+     * reading, the weights after it (w_*) */
+    double w_rise = 0.5, w_fall = 0.5, pred_rise[CHAIN_SPAN], pred_fall[CHAIN_SPAN];
     for (int q = 0; q < n; q++) {
-        double u = up * (1 - rho) + down * rho, d = up * rho + down * (1 - rho);
-        pu[q] = u, pd[q] = d;
-        up = u * lambda[q], down = d;
-        chain_rescale(&up, &down);
+        pred_rise[q] = w_rise * (1 - rho) + w_fall * rho;
+        pred_fall[q] = w_rise * rho + w_fall * (1 - rho);
+        w_rise = pred_rise[q] * lambda[q], w_fall = pred_fall[q];
+        chain_rescale(&w_rise, &w_fall);
     }
-    /* backward: from the readings after q, joined with the forward one
-     * (q's own reading in neither) */
-    double bu = 0.5, bd = 0.5;
+    /* backward: from the readings after q (back_*), joined with the forward
+     * one (q's own reading in neither) */
+    double back_rise = 0.5, back_fall = 0.5;
     for (int q = n - 1; q >= 0; q--) {
         uint64_t i = lo + (uint64_t)q;
         if (i >= k && i < end) {
-            double ru = pu[q] * bu, rd = pd[q] * bd;
-            s->rising[slot(s, i)] = ru / (ru + rd);
+            double rise = pred_rise[q] * back_rise, fall = pred_fall[q] * back_fall;
+            s->rising[slot(s, i)] = rise / (rise + fall);
         }
-        double eu = lambda[q] * bu, ed = bd;
-        bu = eu * (1 - rho) + ed * rho, bd = eu * rho + ed * (1 - rho);
-        chain_rescale(&bu, &bd);
+        double with_rise = lambda[q] * back_rise, with_fall = back_fall; /* q's reading too */
+        back_rise = with_rise * (1 - rho) + with_fall * rho;
+        back_fall = with_rise * rho + with_fall * (1 - rho);
+        chain_rescale(&back_rise, &back_fall);
     }
 }
 

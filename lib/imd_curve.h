@@ -106,11 +106,15 @@ typedef enum imd_direction_rule {
  * length. */
 #define IMD_SERIES_ORDERS 7
 /* The memo of both branches' inputs for an output (IMD_DIRECTION_TURNS):
- * 2^IMD_SERIES_MEMO_BITS slots, one output each, chosen by a hash of its
- * bits (a 12-bit converter's codes: most find their own). */
+ * IMD_SERIES_MEMO_SLOTS slots, one output each, chosen by a hash of its bits.
+ * A channel's outputs are its converter's codes, at most 4094; an output met
+ * again is not inverted again unless another took its slot in between (a
+ * signal over a few hundred codes keeps nearly all of them). */
 #define IMD_SERIES_MEMO_BITS 12
+#define IMD_SERIES_MEMO_SLOTS ((size_t)1 << IMD_SERIES_MEMO_BITS)
 typedef struct imd_memo {
-    double out, r, f; /* an output (NAN: none yet) and its inputs on each branch */
+    uint64_t bits; /* the output's bits; an empty slot holds NAN's, with NAN inputs */
+    double r, f;   /* its inputs on the rising and the falling branch (NAN: outside) */
 } imd_memo;
 
 typedef struct imd_series {
