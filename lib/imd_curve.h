@@ -108,8 +108,9 @@ typedef enum imd_direction_rule {
 /* The memo of both branches' inputs for an output (IMD_DIRECTION_TURNS):
  * IMD_SERIES_MEMO_SLOTS slots, one output each, chosen by a hash of its bits.
  * A channel's outputs are its converter's codes, at most 4094; an output met
- * again is not inverted again unless another took its slot in between (a
- * signal over a few hundred codes keeps nearly all of them). */
+ * again is not inverted again unless another took its slot in between.  Of
+ * a signal's n codes, a share of about (1 - 1/4096)^(n - 1) has a slot to
+ * itself: 93 % of 300, 75 % of 1200. */
 #define IMD_SERIES_MEMO_BITS 12
 #define IMD_SERIES_MEMO_SLOTS ((size_t)1 << IMD_SERIES_MEMO_BITS)
 typedef struct imd_memo {
