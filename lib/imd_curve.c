@@ -1242,7 +1242,8 @@ static void chain_block(imd_series *s, uint64_t k)
     /* each reading's likelihood ratio, rising to falling, on its own */
     for (int q = 0; q < n; q++) {
         double llr = 2 * sgn[q] * z[q] * hw[q] / (sigma * sigma);
-        lambda[q] = exp(fmin(fmax(llr, -CHAIN_LOG_MOST), CHAIN_LOG_MOST)); /* (1: no m) */
+        llr = llr < -CHAIN_LOG_MOST ? -CHAIN_LOG_MOST : llr > CHAIN_LOG_MOST ? CHAIN_LOG_MOST : llr;
+        lambda[q] = exp(llr); /* (1: no m) */
     }
     /* forward: the chance of rising from the readings before q, carried as
      * unnormalised weights of each branch so that no division is on the
