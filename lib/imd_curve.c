@@ -434,7 +434,7 @@ static const double SWING_NOISE = 2;
  * of the readings between them), the noise of the inputs read on the
  * branches placed replaces m's when it is less than NOISE_READ times m's
  * (noise_sigma()). */
-static const double NOISE_READ = 0.5, NOISE_READ_GAP = 6;
+static const double NOISE_READ = 0.6, NOISE_READ_GAP = 6;
 /* A still segment's input moves less than STILL_MOTION of the loop's width
  * (still_step()). */
 static const double STILL_MOTION = 0.15;
@@ -530,7 +530,7 @@ static double spread_sigma(const double *spread)
 
 /* The noise: m's, or where the branch changes every few readings that of the
  * inputs read on the branches placed, where that is less than NOISE_READ
- * times m's (docs/calib.md, step 1).  m's differences pass the branch's own
+ * times m's (docs/calib.md, step 3).  m's differences pass the branch's own
  * changes: their square wave, half the loop's width high, has a harmonic near
  * the Nyquist frequency, which every order passes, and where a change comes
  * every three readings most differences hold one and their medians read the
