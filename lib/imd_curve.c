@@ -415,7 +415,6 @@ enum {
      * readings */
     WINDOW_LEAST = 2 * (CHAIN_SPAN - CHAIN_BEFORE)
 };
-_Static_assert(NOISE_AHEAD + 1 == IMD_SERIES_START, "m's tracker starts on the values the first judgement sees");
 static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 0.15,
                     CHAIN_BEYOND = 3, CHAIN_LOG_MOST = 50;
 /* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
@@ -430,11 +429,6 @@ static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STE
 /* The placement's smoothness follows the swing where the inputs' third
  * differences are more than SWING_NOISE times the noise's (place()). */
 static const double SWING_NOISE = 2;
-/* Where turns come less than NOISE_READ_GAP readings apart (the running mean
- * of the readings between them), the noise of the inputs read on the
- * branches placed replaces m's when it is less than NOISE_READ times m's
- * (noise_sigma()). */
-static const double NOISE_READ = 0.6, NOISE_READ_GAP = 6;
 /* A still segment's input moves less than STILL_MOTION of the loop's width
  * (still_step()). */
 static const double STILL_MOTION = 0.15;
@@ -513,9 +507,7 @@ static double midpoint(const imd_series *s, uint64_t k)
     return 0.5 * (s->r[slot(s, k)] + s->f[slot(s, k)]);
 }
 
-/* The least over the orders of a tracker's medians, each as a noise (white
- * noise's median |difference| of order n is 0.67449 sqrt(C(2n, n)) sigma). */
-static double spread_sigma(const double *spread)
+static void noise_sigma(imd_series *s)
 {
     /* 1 / (0.67449 sqrt(C(2n, n))), n = 2..8: the median of |N(0, 1)| is 0.67449 */
     static const double per[IMD_SERIES_ORDERS] = {
@@ -523,55 +515,9 @@ static double spread_sigma(const double *spread)
         0.048774032130844, 0.025307602591456, 0.013068789782553};
     double best = INFINITY;
     for (int o = 0; o < IMD_SERIES_ORDERS; o++)
-        if (spread[o] * per[o] < best)
-            best = spread[o] * per[o];
-    return best;
-}
-
-/* The noise: m's, or where the branch changes every few readings that of the
- * inputs read on the branches placed, where that is less than NOISE_READ
- * times m's (docs/calib.md, step 3).  m's differences pass the branch's own
- * changes: their square wave, half the loop's width high, has a harmonic near
- * the Nyquist frequency, which every order passes, and where a change comes
- * every three readings most differences hold one and their medians read the
- * loop.  The inputs read have no such jumps where the branches are right.
- * Where the turns are further apart, m's estimate stands: there the changes
- * of branch spoil few differences, and where the input's own noise switches
- * the branch at random near a turn (no rule follows it) m's estimate counts
- * those switches as noise, which for this rule they are, and the inputs read
- * do not. */
-static void noise_sigma(imd_series *s)
-{
-    double m = spread_sigma(s->spread);
-    if (s->nx >= IMD_SERIES_START && s->gap > 0 && s->gap < NOISE_READ_GAP) {
-        double x = spread_sigma(s->xspread);
-        if (x < NOISE_READ * m)
-            m = x;
-    }
-    s->sigma = m;
-}
-
-/* A tracker's start: the exact medians of |difference| over the first
- * values v[0..n) (orders with fewer than five differences keep theirs). */
-static void spread_exact(double *spread, const double *v, int n, double least)
-{
-    double d[IMD_SERIES_START];
-    for (int o = 0; o < IMD_SERIES_ORDERS; o++) {
-        int order = o + 2, nd = n - order;
-        if (nd < 5)
-            continue;
-        for (int i = 0; i < nd; i++) {
-            /* the binomial difference of this order ending at value i + order */
-            double sum = 0, c = 1;
-            for (int j = 0; j <= order; j++) {
-                sum += (j % 2 ? -c : c) * v[i + order - j];
-                c = c * (order - j) / (j + 1);
-            }
-            d[i] = fabs(sum);
-        }
-        double med = kth_smallest(d, (size_t)nd, (size_t)nd / 2);
-        spread[o] = med > least ? med : least;
-    }
+        if (s->spread[o] * per[o] < best)
+            best = s->spread[o] * per[o];
+    s->sigma = best;
 }
 
 /* The trackers start from the exact medians over the first readings (those
@@ -579,14 +525,29 @@ static void spread_exact(double *spread, const double *v, int n, double least)
  * estimate already. */
 static void noise_start(imd_series *s, uint64_t upto)
 {
-    double m[IMD_SERIES_START];
+    double m[NOISE_AHEAD + 1], d[NOISE_AHEAD + 1];
     int n = 0;
-    for (uint64_t k = 0; k < upto && n < IMD_SERIES_START; k++) {
+    for (uint64_t k = 0; k < upto && n < NOISE_AHEAD + 1; k++) {
         double v = midpoint(s, k);
         if (!isnan(v))
             m[n++] = v;
     }
-    spread_exact(s->spread, m, n, 1e-3 * s->step_in);
+    for (int o = 0; o < IMD_SERIES_ORDERS; o++) {
+        int order = o + 2, nd = n - order;
+        if (nd < 5)
+            continue;
+        for (int i = 0; i < nd; i++) {
+            /* the binomial difference of this order ending at reading i + order */
+            double sum = 0, c = 1;
+            for (int j = 0; j <= order; j++) {
+                sum += (j % 2 ? -c : c) * m[i + order - j];
+                c = c * (order - j) / (j + 1);
+            }
+            d[i] = fabs(sum);
+        }
+        double med = kth_smallest(d, (size_t)nd, (size_t)nd / 2);
+        s->spread[o] = med > 1e-3 * s->step_in ? med : 1e-3 * s->step_in;
+    }
     noise_sigma(s);
 }
 
@@ -595,12 +556,17 @@ static void noise_start(imd_series *s, uint64_t upto)
  * root of its coefficients' sum of squares, C(2n, n); the input's own change
  * (and the branch jumps) spread the low orders, a fast input the high ones
  * less than it spreads them: the least of the orders' medians of |difference|
- * is the estimate.  Each median is tracked as the values come (a step of 5%
- * up or down), so that memory stays flat: one step of a tracker, with the
- * differences of order 2 to 8 ending at value e of the last sixteen h[] (the
- * binomial coefficients with alternating signs, v0 the newest). */
-static void spread_track(double *spread, const double *h, uint64_t e, double least)
+ * is the estimate.  Each median is tracked as the readings come (every
+ * eighth value of m, a step of 5% up or down), so that memory stays flat. */
+static void noise_update(imd_series *s, double m)
 {
+    s->mh[s->nm & 15] = m;
+    if ((++s->nm & 7) || s->nm < NOISE_SPAN)
+        return;
+    /* the differences of order 2 to 8 ending at this value (the binomial
+     * coefficients with alternating signs), v0 the newest */
+    const double *h = s->mh;
+    uint64_t e = s->nm - 1;
     double v0 = h[e & 15], v1 = h[(e - 1) & 15], v2 = h[(e - 2) & 15], v3 = h[(e - 3) & 15],
            v4 = h[(e - 4) & 15], v5 = h[(e - 5) & 15], v6 = h[(e - 6) & 15],
            v7 = h[(e - 7) & 15], v8 = h[(e - 8) & 15];
@@ -612,38 +578,14 @@ static void spread_track(double *spread, const double *h, uint64_t e, double lea
         v0 - 6 * v1 + 15 * v2 - 20 * v3 + 15 * v4 - 6 * v5 + v6,
         v0 - 7 * v1 + 21 * v2 - 35 * v3 + 35 * v4 - 21 * v5 + 7 * v6 - v7,
         v0 - 8 * v1 + 28 * v2 - 56 * v3 + 70 * v4 - 56 * v5 + 28 * v6 - 8 * v7 + v8};
+    double least = 1e-3 * s->step_in;
     for (int o = 0; o < IMD_SERIES_ORDERS; o++) {
-        double *sp = &spread[o];
+        double *sp = &s->spread[o];
         *sp = fabs(d[o]) > *sp ? *sp * 1.05 : *sp / 1.05;
         if (*sp < least)
             *sp = least;
     }
-}
-
-/* m's tracker moves with every eighth value of m. */
-static void noise_update(imd_series *s, double m)
-{
-    s->mh[s->nm & 15] = m;
-    if ((++s->nm & 7) || s->nm < NOISE_SPAN)
-        return;
-    spread_track(s->spread, s->mh, s->nm - 1, 1e-3 * s->step_in);
     noise_sigma(s);
-}
-
-/* The inputs read (label()): the first IMD_SERIES_START start their tracker
- * exactly, then every second one moves it. */
-static void noise_read(imd_series *s, double x)
-{
-    s->xh[s->nx & 15] = x;
-    if (s->nx < IMD_SERIES_START) {
-        s->xfirst[s->nx++] = x;
-        if (s->nx == IMD_SERIES_START)
-            spread_exact(s->xspread, s->xfirst, IMD_SERIES_START, 1e-3 * s->step_in);
-        return;
-    }
-    if (++s->nx & 1)
-        return;
-    spread_track(s->xspread, s->xh, s->nx - 1, 1e-3 * s->step_in);
 }
 
 /* Where a turn into `direction` near reading j (m's extreme) lies: the
@@ -1024,17 +966,6 @@ static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint6
         double g = (double)(p - s->seg_k);
         s->gap = s->gap > 0 ? 0.8 * s->gap + 0.2 * g : g;
     }
-    /* the readings before p have their branch placed: where the turns come
-     * every few readings, their inputs read feed the second noise tracker */
-    int fast = s->gap > 0 && s->gap < NOISE_READ_GAP;
-    for (uint64_t i = s->x_done > s->popped ? s->x_done : s->popped; fast && i < p; i++) {
-        size_t q = slot(s, i);
-        signed char b = s->branch[q];
-        double x = b == IMD_RISING ? s->r[q] : b == IMD_FALLING ? s->f[q] : NAN;
-        if (!isnan(x))
-            noise_read(s, x);
-    }
-    s->x_done = p > s->x_done ? p : s->x_done;
     s->seg_k = p;
     s->turns++;
 }

@@ -105,7 +105,6 @@ typedef enum imd_direction_rule {
  * readings later, and memory is twice the window's, whatever the record's
  * length. */
 #define IMD_SERIES_ORDERS 7
-#define IMD_SERIES_START 65 /* the values whose exact medians start a noise tracker */
 /* The memo of both branches' inputs for an output (IMD_DIRECTION_TURNS):
  * IMD_SERIES_MEMO_SLOTS slots, one output each, chosen by a hash of its bits.
  * A channel's outputs are its converter's codes, at most 4094; an output met
@@ -149,12 +148,7 @@ typedef struct imd_series {
     double mh[16];        /* the last values of m, for the differences */
     double spread[IMD_SERIES_ORDERS];  /* medians of |difference| of order 2 to 8 */
     uint64_t nm;          /* values of m seen */
-    /* the same of the inputs read on the branches placed where turns come every few readings
-       (their last sixteen, medians, and the first ones, for the exact start) */
-    double xh[16], xspread[IMD_SERIES_ORDERS], xfirst[IMD_SERIES_START];
-    uint64_t nx;          /* inputs read fed to it */
-    uint64_t x_done;      /* the readings before it are fed (their branch is final) */
-    double sigma;         /* the noise (of m, or of the inputs read: noise_sigma()) */
+    double sigma;         /* the noise of m */
 } imd_series;
 
 /* `step_out` is one converter step in the curve's output units (the
