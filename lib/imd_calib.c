@@ -344,35 +344,6 @@ imd_status imd_channel_map_read(const imd_in *in, imd_channel_map *map, imd_err 
     return IMD_OK;
 }
 
-int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err)
-{
-    /* the common case, 1 to 4 plain digits, without strtod */
-    const char *s = in->fields[col];
-    int v = 0, n = 0;
-    while (n < 5 && s[n] >= '0' && s[n] <= '9')
-        v = v * 10 + (s[n++] - '0');
-    if (n >= 1 && n <= 4 && !s[n] && v <= 4095) {
-        *code = v;
-        return 1;
-    }
-    double x;
-    int missing;
-    if (imd_in_double(in, (size_t)col, &x, &missing, err) != IMD_OK)
-        return -1;
-    if (missing)
-        return 0;
-    /* decimal digits, and at most a fraction of zeros: not hex, not an exponent */
-    size_t digits = strspn(s, "0123456789");
-    int decimal = digits > 0 && (!s[digits] || (s[digits] == '.' && !s[digits + 1 + strspn(s + digits + 1, "0")]));
-    if (!decimal || x != floor(x) || x < 0 || x > 4095) {
-        imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                    "column '%s': '%s' is not a code 0-4095", in->cols[col], in->fields[col]);
-        return -1;
-    }
-    *code = (int)x;
-    return 1;
-}
-
 static int saturated(int code)
 {
     return code == 0 || code == 4095;
@@ -425,7 +396,7 @@ static imd_status read_flags(const imd_in *in, int col, const imd_channel_map *m
     else if (flags_known(f, map, why, sizeof why) == 0)
         return IMD_OK;
     return imd_err_set(err, IMD_EINPUT, in->name, in->row_line, "flags: '%s': %s",
-                       in->fields[col], why);
+                       IMD_QUOTE(in->fields[col]), why);
 }
 
 imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, const char *channel,
@@ -506,6 +477,7 @@ typedef struct calib_run {
     size_t nslot, slot_size;
     uint64_t rows_in, rows_out;
     size_t npass;
+    char *pass_text; /* per cell passed: 1 when its column is text (no unit) */
     imd_out *out;
     imd_calib_stats *stats;
 } calib_run;
@@ -525,7 +497,10 @@ static void write_row(calib_run *r)
         flags = *w->flags;
     const char *t = w->text ? w->text : ""; /* (no text: no cells to pass) */
     for (size_t i = 0; i < r->npass; i++) {
-        imd_out_text(r->out, t);
+        if (r->pass_text[i])
+            imd_out_text(r->out, t);
+        else
+            imd_out_cell(r->out, t); /* t_s and the like: a number as calib writes one */
         t += strlen(t) + 1;
     }
     for (int c = 0; c < r->map->n; c++) {
@@ -635,8 +610,9 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
     /* the header: the columns passed through, then the physical ones, then flags */
     int flags_col = imd_in_col(in, "flags");
     pass = calloc(ncols + 1, sizeof *pass);
+    r.pass_text = calloc(ncols + 1, 1);
     names = calloc(ncols + 2 * (size_t)nch + 1, sizeof *names);
-    if (!r.slots || !pass || !names) {
+    if (!r.slots || !pass || !r.pass_text || !names) {
         st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         goto done;
     }
@@ -646,6 +622,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         for (int c = 0; c < nch; c++)
             is_code |= map->col[c] == (int)i;
         if (!is_code && (int)i != flags_col) {
+            r.pass_text[r.npass] = (char)imd_col_is_text(in->cols[i]);
             pass[r.npass++] = (int)i;
             names[nnames++] = in->cols[i];
         }
@@ -754,6 +731,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
     write_ready(&r, 1);
 done:
     free(pass);
+    free(r.pass_text);
     free(names);
     run_free(&r);
     return st;

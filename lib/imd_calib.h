@@ -90,10 +90,6 @@ typedef struct imd_channel_map {
 
 imd_status imd_channel_map_read(const imd_in *in, imd_channel_map *map, imd_err *err);
 
-/* A code cell: 1 and *code when present, 0 when empty; IMD_EINPUT via err
- * (return -1) when it is not a whole number 0-4095. */
-int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err);
-
 /* Mean volts of a channel over the unflagged, unsaturated readings of a
  * codes stream (a ground run: the Pitot zero). */
 imd_status imd_calib_mean_volts(const imd_calib_set *set, const char *path, const char *channel,

@@ -37,7 +37,9 @@ typedef struct imd_err {
 
 /* Record a failure and return its status, so that callers can write
  * `return imd_err_set(err, IMD_EINPUT, path, line, "fmt", ...);`.
- * err may be NULL, file may be NULL.
+ * err may be NULL, file may be NULL.  A control character that reaches the
+ * file or the message all the same (text not quoted by imd_err_quote) is
+ * written '?': the message is one line whatever it holds.
  *
  * "err may be NULL" holds for every function of the library that takes an
  * imd_err: one that reads err->status after a failed call begins with
@@ -49,6 +51,18 @@ imd_status imd_err_set(imd_err *err, imd_status status, const char *file, long l
     imd_err err##_own;                                                                         \
     if (!(err))                                                                                \
     (err) = &err##_own
+
+/* Input text (a cell, a column's name, a value) as a message quotes it, so that
+ * the message stays one line and keeps its cause: a control character (below
+ * 0x20, and 0x7f) written as C writes it (\n, \r, \t, else \xHH), and text
+ * past its first IMD_QUOTE_MAX bytes cut, at a character's start, and marked
+ * "...".  Into buf (size bytes, IMD_QUOTE_BUF hold any text), returned.
+ * IMD_QUOTE(text) gives it a buffer of its own, which lives to the end of the
+ * enclosing block: `imd_err_set(err, ..., "'%s' is not ...", IMD_QUOTE(s))`. */
+#define IMD_QUOTE_MAX 60
+#define IMD_QUOTE_BUF (4 * IMD_QUOTE_MAX + 4)
+const char *imd_err_quote(char *buf, size_t size, const char *text);
+#define IMD_QUOTE(text) imd_err_quote((char[IMD_QUOTE_BUF]){0}, IMD_QUOTE_BUF, (text))
 
 /* "FILE:LINE: cause", "FILE: cause" or "cause", into buf. */
 const char *imd_err_format(const imd_err *err, char *buf, size_t size);

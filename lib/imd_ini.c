@@ -223,17 +223,17 @@ imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char 
             for (int j = 0; j < k->n; j++)
                 if (!(k->flags & IMD_INI_ABOVE_LO ? v[j] > k->lo : v[j] >= k->lo) ||
                     !(v[j] <= k->hi))
-                    return imd_ini_fail(ini, "[%s] %s: '%.40s' is out of range %c%g, %g]",
-                                        ini->section, ini->name, value,
+                    return imd_ini_fail(ini, "[%s] %s: '%s' is out of range %c%g, %g]",
+                                        ini->section, ini->name, IMD_QUOTE(value),
                                         k->flags & IMD_INI_ABOVE_LO ? '(' : '[', k->lo, k->hi);
             return IMD_OK;
         }
     }
     if (k->n == 1)
-        return imd_ini_fail(ini, "[%s] %s: '%.40s' is not a number", ini->section, ini->name,
-                            value);
-    return imd_ini_fail(ini, "[%s] %s: '%.40s' is not %d numbers", ini->section, ini->name,
-                        value, k->n);
+        return imd_ini_fail(ini, "[%s] %s: '%s' is not a number", ini->section, ini->name,
+                            IMD_QUOTE(value));
+    return imd_ini_fail(ini, "[%s] %s: '%s' is not %d numbers", ini->section, ini->name,
+                        IMD_QUOTE(value), k->n);
 }
 
 static int table_handle(void *user, const char *section, const char *name, const char *value)

@@ -54,10 +54,8 @@ typedef struct parse_ctx {
 
 static imd_status fail(const imd_ini *ini, const char *fmt, const char *a, const char *b)
 {
-    char msg[IMD_ERR_MSG], qa[100], qb[100];
-    snprintf(qa, sizeof qa, "%s", a); /* a value of any length: quote its start */
-    snprintf(qb, sizeof qb, "%s", b);
-    snprintf(msg, sizeof msg, fmt, qa, qb);
+    char msg[IMD_ERR_MSG];
+    snprintf(msg, sizeof msg, fmt, a, IMD_QUOTE(b)); /* a value of any length: its start */
     return imd_ini_fail(ini, "%s", msg);
 }
 

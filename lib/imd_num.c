@@ -1,5 +1,6 @@
 #include "imd_num.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -296,11 +297,15 @@ static int eisel_lemire(uint64_t w, long q, double *out)
     return 1;
 }
 
-/* The end of the plain decimal s and its value, or NULL. */
-static const char *parse(const char *s, double *value)
+/* The plain decimal s ([+-]digits[.digits][(e|E)[+-]digits], digits on at least
+ * one side of the point) and nothing else: 1 and *value when read here, exactly;
+ * 0 when it is one that strtod must read (more significant digits than 64 bits
+ * hold, an exponent of more than 6 digits, a result the fast paths cannot be
+ * sure of); -1 when s is not wholly a plain decimal. */
+static int parse(const char *s, double *value)
 {
     const char *p = s;
-    int neg = 0, nd = 0, any = 0;
+    int neg = 0, nd = 0, any = 0, exact = 1;
     if (*p == '-' || *p == '+')
         neg = *p++ == '-';
     uint64_t w = 0;
@@ -311,7 +316,7 @@ static const char *parse(const char *s, double *value)
         if (nd < 19)
             w = w * 10 + (uint64_t)(*p - '0'), nd++;
         else if (*p != '0')
-            return NULL; /* more digits than 64 bits hold */
+            exact = 0; /* more digits than 64 bits hold */
         else
             q++;
     }
@@ -324,11 +329,11 @@ static const char *parse(const char *s, double *value)
             if (nd < 19)
                 w = w * 10 + (uint64_t)(*p - '0'), nd++, q--;
             else if (*p != '0')
-                return NULL;
+                exact = 0;
         }
     }
     if (!any)
-        return NULL;
+        return -1;
     if (*p == 'e' || *p == 'E') {
         p++;
         int eneg = 0, ne = 0;
@@ -336,16 +341,19 @@ static const char *parse(const char *s, double *value)
         if (*p == '-' || *p == '+')
             eneg = *p++ == '-';
         if (!(*p >= '0' && *p <= '9'))
-            return NULL;
+            return -1;
         for (; *p >= '0' && *p <= '9'; p++) {
             if (++ne > 6)
-                return NULL;
-            ev = ev * 10 + (*p - '0');
+                exact = 0;
+            else
+                ev = ev * 10 + (*p - '0');
         }
         q += eneg ? -ev : ev;
     }
     if (*p)
-        return NULL; /* a cell is a number and nothing else: strtod says where it stops */
+        return -1; /* a cell is a number and nothing else */
+    if (!exact)
+        return 0;
     double v;
     if (w == 0) {
         v = 0;
@@ -353,24 +361,57 @@ static const char *parse(const char *s, double *value)
         /* Clinger: both exact, so one correctly rounded operation */
         v = q < 0 ? (double)w / exact_pow10[-q] : (double)w * exact_pow10[q];
     } else if (!eisel_lemire(w, q, &v)) {
-        return NULL;
+        return 0;
     }
     *value = neg ? -v : v;
-    return p;
+    return 1;
 }
 
 int imd_num_parse_fast(const char *s, double *value)
 {
-    return parse(s, value) != NULL;
+    return parse(s, value) > 0;
 }
 
 double imd_num_strtod(const char *s, char **end)
 {
     double v;
-    const char *e = parse(s, &v);
-    if (!e)
+    if (parse(s, &v) <= 0)
         return strtod(s, end);
     if (end)
-        *end = (char *)(uintptr_t)e;
+        *end = (char *)(uintptr_t)(s + strlen(s));
     return v;
+}
+
+imd_num_cause imd_num_read(const char *s, double *value)
+{
+    double v;
+    int r = parse(s, &v);
+    if (r == 0) /* a plain decimal all the same: strtod reads the same text, in the C locale */
+        v = strtod(s, NULL);
+    if (r >= 0) {
+        if (!isfinite(v))
+            return IMD_NUM_NOT_FINITE; /* 1e999 */
+        *value = v;
+        return IMD_NUM_OK;
+    }
+    /* not a plain decimal: say why */
+    const char *p = s + (*s == '-' || *s == '+');
+    if (p[0] == '0' && (p[1] == 'x' || p[1] == 'X'))
+        return IMD_NUM_HEX; /* 0x10, 0x1p-3: strtod's, not the format's */
+    char *end;
+    v = strtod(s, &end);
+    if (end != s && !*end && !isfinite(v))
+        return IMD_NUM_NOT_FINITE; /* inf, nan, infinity, nan(...) */
+    return IMD_NUM_NOT_NUMBER;
+}
+
+const char *imd_num_cause_text(imd_num_cause cause)
+{
+    switch (cause) {
+    case IMD_NUM_OK: break;
+    case IMD_NUM_HEX: return "is hex, not a decimal number";
+    case IMD_NUM_NOT_FINITE: return "is not a finite number";
+    case IMD_NUM_NOT_NUMBER: return "is not a number";
+    }
+    return "is a number";
 }

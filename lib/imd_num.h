@@ -9,11 +9,13 @@
  * truncation leaves a decision in doubt (ties, a 15-digit decimal on the
  * interval's edge), it falls back to snprintf and strtod, which define it.
  *
- * Reading: imd_num_strtod is strtod, exact: a plain decimal of at most 19
- * significant digits is read by Clinger's fast path (an exact double times an
- * exact power of ten) or Eisel and Lemire's (the same table; Lemire 2021,
- * "Number parsing at a gigabyte per second"); anything else, and the rare
- * case the second cannot be sure of, goes to strtod. */
+ * Reading: imd_num_read takes a plain decimal and nothing else (no hex, no
+ * "inf" or "nan", no leading space: strtod's extensions are not the format's),
+ * exactly: one of at most 19 significant digits is read by Clinger's fast path
+ * (an exact double times an exact power of ten) or Eisel and Lemire's (the
+ * same table; Lemire 2021, "Number parsing at a gigabyte per second"); a
+ * longer one, and the rare case the second cannot be sure of, goes to strtod.
+ * imd_num_strtod is strtod itself, by the same paths where they apply. */
 #ifndef IMD_NUM_H
 #define IMD_NUM_H
 
@@ -57,6 +59,24 @@ int imd_num_format_printf(char *buf, double value);
 /* The fast path alone: the length, or 0 where it cannot be sure (then buf
  * holds nothing). */
 int imd_num_format_fast(char *buf, double value);
+
+/* Why a cell is not a number, for the message that refuses it. */
+typedef enum imd_num_cause {
+    IMD_NUM_OK = 0,
+    IMD_NUM_NOT_NUMBER, /* "abc", "", " 1", "1,5", ".", "1e" */
+    IMD_NUM_HEX,        /* "0x10", "0x1p-3": strtod reads them; the format does not */
+    IMD_NUM_NOT_FINITE  /* "inf", "nan", "1e999" */
+} imd_num_cause;
+
+/* The number text s of a stream's cell: IMD_NUM_OK and *value when s is wholly
+ * a plain decimal, [+-]digits[.digits][(e|E)[+-]digits] with digits on at least
+ * one side of the point ("+1", ".5" and "5." included), of finite value (one
+ * below the smallest double reads as 0 or a subnormal, as strtod rounds it);
+ * else the cause, and *value untouched. */
+imd_num_cause imd_num_read(const char *s, double *value);
+
+/* The cause in words, to follow the quoted cell: "is not a number", ... */
+const char *imd_num_cause_text(imd_num_cause cause);
 
 /* strtod(s, end), the same result and end, faster on plain decimals. */
 double imd_num_strtod(const char *s, char **end);

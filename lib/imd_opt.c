@@ -162,7 +162,8 @@ imd_status imd_arg_double(const imd_tool_doc *doc, const imd_args *args, const c
     double x = strtod(s, &end);
     if (end == s || *end || errno == ERANGE || !(x >= lo && x <= hi))
         return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                           "option '--%s': '%s' is not a number in [%g, %g]", name, s, lo, hi);
+                           "option '--%s': '%s' is not a number in [%g, %g]", name,
+                           IMD_QUOTE(s), lo, hi);
     *out = x;
     return IMD_OK;
 }
@@ -178,7 +179,8 @@ imd_status imd_arg_long(const imd_tool_doc *doc, const imd_args *args, const cha
     long x = strtol(s, &end, 0);
     if (end == s || *end || errno == ERANGE || x < lo || x > hi)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0,
-                           "option '--%s': '%s' is not a whole number in [%ld, %ld]", name, s,
+                           "option '--%s': '%s' is not a whole number in [%ld, %ld]", name,
+                           IMD_QUOTE(s),
                            lo, hi);
     *out = x;
     return IMD_OK;
@@ -206,7 +208,7 @@ imd_status imd_arg_choice(const imd_tool_doc *doc, const imd_args *args, const c
     int index = imd_word_index(choices, s, strlen(s));
     if (index < 0)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not one of: %s",
-                           name, s, choices);
+                           name, IMD_QUOTE(s), choices);
     *out = index;
     return IMD_OK;
 }

@@ -122,7 +122,7 @@ void imd_out_header(imd_out *out, const char *const *names, size_t n)
             imd_err_set(&out->refused, IMD_EINPUT, NULL, 0,
                         "the output's header would name column '%s' twice: a stream's names "
                         "are unique",
-                        twice);
+                        IMD_QUOTE(twice));
         else
             imd_err_set(&out->refused, IMD_EINPUT, NULL, 0,
                         "the output's header would have a column with no name");
@@ -218,6 +218,20 @@ void imd_out_double(imd_out *out, double value)
     int n = imd_format_double(tmp, sizeof tmp, value);
     separator(out);
     put(out, tmp, (size_t)n);
+}
+
+int imd_col_is_text(const char *name)
+{
+    return !strchr(name, '_');
+}
+
+void imd_out_cell(imd_out *out, const char *text)
+{
+    double x;
+    if (imd_num_read(text, &x) == IMD_NUM_OK)
+        imd_out_double(out, x);
+    else
+        imd_out_text(out, text);
 }
 
 void imd_out_missing(imd_out *out)
@@ -685,7 +699,8 @@ static imd_status in_start(imd_in *in, imd_err *err)
     if (twice || oom) {
         imd_status s = oom ? imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory")
                            : imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                                         "header row: column '%s' appears twice", twice);
+                                         "header row: column '%s' appears twice",
+                                         IMD_QUOTE(twice));
         imd_in_close(in);
         return s;
     }
@@ -758,29 +773,66 @@ const char *imd_in_meta(const imd_in *in, const char *key)
     return NULL;
 }
 
+imd_status imd_cell_double(const char *s, const char *file, long line, const char *col,
+                           double *value, int *missing, imd_err *err)
+{
+    *missing = !s[0]; /* written on every path, errors included */
+    *value = NAN;
+    if (!s[0])
+        return IMD_OK;
+    double x;
+    imd_num_cause why = imd_num_read(s, &x);
+    if (why != IMD_NUM_OK)
+        return imd_err_set(err, IMD_EINPUT, file, line, "column '%s': '%s' %s", IMD_QUOTE(col),
+                           IMD_QUOTE(s), imd_num_cause_text(why));
+    *value = x;
+    return IMD_OK;
+}
+
 imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missing,
                          imd_err *err)
 {
-    *missing = 0; /* written on every path, errors included */
-    *value = NAN;
+    return imd_cell_double(in->fields[col], in->name, in->row_line, in->cols[col], value,
+                           missing, err);
+}
+
+int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err)
+{
+    /* the common case, 1 to 4 digits */
     const char *s = in->fields[col];
-    if (!s[0]) {
-        *missing = 1;
-        *value = NAN;
-        return IMD_OK;
+    int v = 0, n = 0;
+    while (n < 5 && s[n] >= '0' && s[n] <= '9')
+        v = v * 10 + (s[n++] - '0');
+    if (n >= 1 && n <= 4 && !s[n] && v <= 4095) {
+        *code = v;
+        return 1;
     }
-    char *end;
-    errno = 0;
-    double x = imd_num_strtod(s, &end);
-    if (end == s || *end)
-        return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                           "column '%s': '%s' is not a number", in->cols[col], s);
-    if (!isfinite(x))
-        return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                           "column '%s': '%s' is not a finite number", in->cols[col], s);
-    *missing = 0;
-    *value = x;
-    return IMD_OK;
+    if (!s[0])
+        return 0;
+    /* digits, with leading zeros (00002048) or a fraction of zeros (2048.000) */
+    size_t digits = strspn(s, "0123456789"), lead = strspn(s, "0");
+    const char *rest = s + digits;
+    if (*rest == '.')
+        rest += 1 + strspn(rest + 1, "0");
+    if (digits && !*rest && digits - lead <= 4) {
+        for (v = 0; lead < digits; lead++)
+            v = v * 10 + (s[lead] - '0');
+        if (v <= 4095) {
+            *code = v;
+            return 1;
+        }
+    }
+    double x;
+    imd_num_cause why = imd_num_read(s, &x);
+    if (why == IMD_NUM_NOT_NUMBER || why == IMD_NUM_NOT_FINITE) {
+        int missing;
+        imd_in_double(in, (size_t)col, &x, &missing, err); /* its cause */
+    } else { /* a number, or hex: not a code */
+        imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
+                    "column '%s': '%s' is not a code 0-4095 in decimal digits",
+                    IMD_QUOTE(in->cols[col]), IMD_QUOTE(s));
+    }
+    return -1;
 }
 
 imd_status imd_in_time_order(const imd_in *in, int col, double *previous, int *have,

@@ -65,6 +65,14 @@ void imd_out_codes(imd_out *out, const int *codes, size_t n);
 void imd_out_double(imd_out *out, double value);
 void imd_out_missing(imd_out *out);
 void imd_out_text(imd_out *out, const char *text);
+/* A numeric column's cell passed through from the input: a number (imd_num_read:
+ * a plain decimal) written as imd_out_double writes it (0x... and 0.40000000000000002
+ * are not copied: the one refused, the other written 0.4), anything else, an
+ * empty cell among it, as imd_out_text writes it. */
+void imd_out_cell(imd_out *out, const char *text);
+/* A column without a unit (no '_' in its name: flags) holds text (docs/formats.md):
+ * its cells pass through as they are. */
+int imd_col_is_text(const char *name);
 void imd_out_end_row(imd_out *out);
 
 /* Write what is buffered; IMD_EIO if anything failed on the way (IMD_ENOMEM
@@ -132,11 +140,24 @@ int imd_in_col(const imd_in *in, const char *name);
 /* Value of the last "#@ key" line, or NULL. */
 const char *imd_in_meta(const imd_in *in, const char *key);
 
-/* Cell `col` of the current row as a number.  An empty cell is missing
- * (*missing = 1, *value = NAN); a cell that is not a finite number is an
- * IMD_EINPUT error naming the line and the column. */
+/* A cell's text s, of column `col` on line `line` of `file`, as a number: the one
+ * place where a cell is taken as numeric.  An empty cell is missing (*missing = 1,
+ * *value = NAN); anything else that is not a plain decimal of finite value
+ * (imd_num_read: not hex, not "inf") is an IMD_EINPUT error naming the file,
+ * the line, the column and the cause, the cell quoted by imd_err_quote. */
+imd_status imd_cell_double(const char *s, const char *file, long line, const char *col,
+                           double *value, int *missing, imd_err *err);
+
+/* Cell `col` of the current row as a number (imd_cell_double). */
 imd_status imd_in_double(const imd_in *in, size_t col, double *value, int *missing,
                          imd_err *err);
+
+/* Cell `col` of the current row as a raw code (calib and encode read codes by it):
+ * 1 and *code when it is a code 0-4095 in decimal digits (leading zeros, and a
+ * fraction of zeros, allowed: 02048, 2048.000), 0 when empty; else IMD_EINPUT via
+ * err and -1: "0x60C", "1.548e3", "2048.5", "-1", "+1" and "4096" are not codes,
+ * "abc" and "inf" not numbers (imd_cell_double's causes). */
+int imd_code_cell(const imd_in *in, int col, int *code, imd_err *err);
 
 /* Times must increase from row to row: the current row's cell `col` (t_s)
  * against *previous (kept up to date; *have 0 before the first row).  An

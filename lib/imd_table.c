@@ -1,12 +1,9 @@
 #include "imd_table.h"
 
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-#include "imd_num.h"
 
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
 {
@@ -85,18 +82,12 @@ imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t
 {
     *missing = 0;
     for (size_t r = 0; r < t->nrows; r++) {
-        const char *s = imd_table_cell(t, r, col);
-        if (!*s) {
-            out[r] = NAN;
-            (*missing)++;
-            continue;
-        }
-        char *end;
-        errno = 0;
-        out[r] = imd_num_strtod(s, &end);
-        if (end == s || *end || !isfinite(out[r]))
-            return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
-                               "column '%s': '%s' is not a finite number", t->in.cols[col], s);
+        int miss;
+        imd_status s = imd_cell_double(imd_table_cell(t, r, col), t->in.name, t->line[r],
+                                       t->in.cols[col], &out[r], &miss, err);
+        if (s)
+            return s;
+        *missing += (size_t)miss;
     }
     return IMD_OK;
 }

@@ -1,6 +1,7 @@
 /* imd_table: a whole stream in memory, for the tools that need every sample
  * at once (a Fourier transform does).  The cells are kept as read, so that
- * columns a tool does not change pass through to the byte. */
+ * columns a tool does not change pass through (imd_out_cell: the same
+ * numbers, in the strict form; text to the byte). */
 #ifndef IMD_TABLE_H
 #define IMD_TABLE_H
 

@@ -99,8 +99,40 @@ static void test_decode(void)
     fclose(fp);
 }
 
+/* imd_err_quote: input text quoted into a message keeps it one line and short */
+static void test_quote(void)
+{
+    char buf[IMD_QUOTE_BUF];
+    CHECK_STR(imd_err_quote(buf, sizeof buf, "plain 1.5"), "plain 1.5");
+    CHECK_STR(IMD_QUOTE("3\n"), "3\\n");
+    CHECK_STR(IMD_QUOTE("a\r\tb\x01\x1f\x7f"), "a\\r\\tb\\x01\\x1F\\x7F");
+    CHECK_STR(IMD_QUOTE("caf\xc3\xa9"), "caf\xc3\xa9"); /* UTF-8 as it is */
+    char longer[200];
+    memset(longer, 'x', sizeof longer - 1);
+    longer[sizeof longer - 1] = '\0';
+    const char *q = IMD_QUOTE(longer);
+    CHECK_INT(strlen(q), IMD_QUOTE_MAX + 3);
+    CHECK(strcmp(q + IMD_QUOTE_MAX, "...") == 0);
+    memset(longer, '\n', sizeof longer - 1); /* the longest: every byte escaped */
+    CHECK_INT(strlen(IMD_QUOTE(longer)), 2 * IMD_QUOTE_MAX + 3);
+    memset(longer, 1, sizeof longer - 1);
+    CHECK_INT(strlen(IMD_QUOTE(longer)), 4 * IMD_QUOTE_MAX + 3);
+    memset(longer, 'x', sizeof longer - 1);
+    memcpy(longer + IMD_QUOTE_MAX - 1, "\xc3\xa9", 2); /* a character across the cut: left out */
+    q = IMD_QUOTE(longer);
+    CHECK_INT(strlen(q), IMD_QUOTE_MAX - 1 + 3);
+    CHECK(strcmp(q + IMD_QUOTE_MAX - 1, "...") == 0);
+    CHECK_STR(imd_err_quote(buf, 6, "abcdefgh"), "ab..."); /* a small buffer: cut, marked */
+    /* what no call site quoted is made one line all the same */
+    imd_err err = {0};
+    imd_err_set(&err, IMD_EINPUT, "a\nb.csv", 3, "'%s' is not %s", "x\ny", "z\r");
+    CHECK_STR(err.file, "a?b.csv");
+    CHECK_STR(err.msg, "'x?y' is not z?");
+}
+
 int main(void)
 {
+    test_quote();
     test_readers();
     test_calib();
     test_decode();

@@ -170,8 +170,69 @@ static void test_reading(void)
     printf("read: %ld strings\n", checked);
 }
 
+/* imd_num_read: a plain decimal and nothing else (docs/formats.md, "Reading");
+ * strtod's extensions refused with their cause */
+static void test_strict(void)
+{
+    static const struct {
+        const char *s;
+        imd_num_cause cause;
+        double value;
+    } cases[] = {
+        {"0", IMD_NUM_OK, 0},
+        {"-0.5", IMD_NUM_OK, -0.5},
+        {"+1", IMD_NUM_OK, 1},
+        {".5", IMD_NUM_OK, 0.5},
+        {"5.", IMD_NUM_OK, 5},
+        {"2.0e-1", IMD_NUM_OK, 0.2},
+        {"0.40000000000000002", IMD_NUM_OK, 0.4},
+        {"1E3", IMD_NUM_OK, 1000},
+        {"1e-400", IMD_NUM_OK, 0}, /* below the least subnormal: rounds to 0, as strtod */
+        {"123456789012345678901234567890", IMD_NUM_OK, 1.2345678901234568e29}, /* strtod's */
+        {"1e0000001", IMD_NUM_OK, 10},                                        /* strtod's */
+        {"0x10", IMD_NUM_HEX, 0},
+        {"0X1P-3", IMD_NUM_HEX, 0},
+        {"-0x1p-3", IMD_NUM_HEX, 0},
+        {"0x", IMD_NUM_HEX, 0},
+        {"inf", IMD_NUM_NOT_FINITE, 0},
+        {"-Infinity", IMD_NUM_NOT_FINITE, 0},
+        {"nan", IMD_NUM_NOT_FINITE, 0},
+        {"NAN(123)", IMD_NUM_NOT_FINITE, 0},
+        {"1e999", IMD_NUM_NOT_FINITE, 0},
+        {"-1e400", IMD_NUM_NOT_FINITE, 0},
+        {"123456789012345678901234567890e300", IMD_NUM_NOT_FINITE, 0},
+        {"", IMD_NUM_NOT_NUMBER, 0},
+        {" 1", IMD_NUM_NOT_NUMBER, 0},
+        {"1 ", IMD_NUM_NOT_NUMBER, 0},
+        {"3\n", IMD_NUM_NOT_NUMBER, 0},
+        {"1,5", IMD_NUM_NOT_NUMBER, 0},
+        {".", IMD_NUM_NOT_NUMBER, 0},
+        {"-", IMD_NUM_NOT_NUMBER, 0},
+        {"1e", IMD_NUM_NOT_NUMBER, 0},
+        {"1e+", IMD_NUM_NOT_NUMBER, 0},
+        {"e5", IMD_NUM_NOT_NUMBER, 0},
+        {"--1", IMD_NUM_NOT_NUMBER, 0},
+        {"1.2.3", IMD_NUM_NOT_NUMBER, 0},
+        {"information", IMD_NUM_NOT_NUMBER, 0},
+        {"12345678901234567890123x", IMD_NUM_NOT_NUMBER, 0}, /* long, then not a number */
+        {"1e12345678x", IMD_NUM_NOT_NUMBER, 0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        double v = -42;
+        imd_num_cause c = imd_num_read(cases[i].s, &v);
+        if (c != cases[i].cause)
+            fprintf(stderr, "  imd_num_read(\"%s\")\n", cases[i].s);
+        CHECK_INT(c, cases[i].cause);
+        CHECK(c == IMD_NUM_OK ? imd_test_same_bits(v, cases[i].value) : v == -42);
+    }
+    CHECK_STR(imd_num_cause_text(IMD_NUM_HEX), "is hex, not a decimal number");
+    CHECK_STR(imd_num_cause_text(IMD_NUM_NOT_FINITE), "is not a finite number");
+    CHECK_STR(imd_num_cause_text(IMD_NUM_NOT_NUMBER), "is not a number");
+}
+
 int main(void)
 {
+    test_strict();
     test_known();
     test_log_estimates();
     test_families();

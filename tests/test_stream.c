@@ -202,6 +202,11 @@ static void test_read_errors(void)
     expect_error("a,b\n1,nan\n", 2, "not a finite number", 0);
     expect_error("a,b\n1,inf\n", 2, "not a finite number", 0);
     expect_error("a,b\n1,1e999\n", 2, "not a finite number", 0);
+    expect_error("a,b\n1,0x10\n", 2, "column 'b': '0x10' is hex, not a decimal number", 0);
+    expect_error("a,b\n0x1p-3,1\n", 2, "column 'a': '0x1p-3' is hex, not a decimal number", 0);
+    expect_error("a,b\n1,\" 2\"\n", 2, "' 2' is not a number", 0); /* strtod skipped the space */
+    /* a cell quoted on one line (it was echoed raw: two lines) */
+    expect_error("a,b\n1,\"3\n\"\n", 2, "column 'b': '3\\n' is not a number", 0);
     expect_error("a,b\n1,\"2\n", 2, "unterminated", 0);
     expect_error("a,b\n1,x\"y\n", 2, "malformed CSV", 0);
 }

@@ -71,16 +71,15 @@ static imd_status read_codes(imd_in *in, const imd_layout *L, int **codes, uint6
             *codes = grown;
         }
         for (int c = 0; c < L->nchannels; c++) {
-            double x;
-            int missing;
-            imd_status s = imd_in_double(in, (size_t)col[c], &x, &missing, err);
-            if (s)
-                return s;
-            if (missing || x != (int)x || x < 0 || x > IMD_CODE_MAX)
+            int code, got = imd_code_cell(in, col[c], &code, err); /* calib's reading */
+            if (got < 0)
+                return err->status;
+            if (!got)
                 return imd_err_set(err, IMD_EINPUT, in->name, in->row_line,
-                                   "column '%s': '%s' is not a code 0-" IMD_CODE_MAX_TEXT, in->cols[col[c]],
-                                   in->fields[col[c]]);
-            (*codes)[*nframes * (uint64_t)L->nchannels + (uint64_t)c] = (int)x;
+                                   "column '%s': '' is not a code 0-" IMD_CODE_MAX_TEXT
+                                   ": a missing reading cannot be encoded",
+                                   IMD_QUOTE(in->cols[col[c]]));
+            (*codes)[*nframes * (uint64_t)L->nchannels + (uint64_t)c] = code;
         }
         (*nframes)++;
     }

@@ -17,10 +17,13 @@ partitions) # 3 partitions of 32 samples every 16: the two tones in each
     END { if (n == 3 && !bad) print "ok" t }' ;;
 lowpass) # the 3.125 Hz tone is gone below 2 Hz
   fftspec -m filter --lowpass b_V=2 $tones | rows | awk -F, '{ n++; if ($3^2 > 1e-24) bad++ } END { if (n == 64 && !bad) print "ok" }' ;;
-passthrough) # columns that are not filtered pass to the byte
+passthrough) # columns that are not filtered pass as the same doubles, written as the format
+  # writes numbers: tones.csv's 2.9190992599695802 (17 digits) as 2.91909925996958 (15 read back)
   fftspec -m filter --lowpass b_V=2 $tones | rows | cut -d, -f1,2 > "$IMD_WORK/a"
   rows < $tones | cut -d, -f1,2 > "$IMD_WORK/b"
-  cmp -s "$IMD_WORK/a" "$IMD_WORK/b" && echo same ;;
+  grep -qx '3,2.91909925996958' "$IMD_WORK/a" &&
+    paste -d, "$IMD_WORK/a" "$IMD_WORK/b" | awk -F, '{ n++; if ($1 != $3 || $2 != $4) bad++ }
+      END { if (n == 64 && !bad) print "same" }' ;;
 outside) # a low-pass inside [2, 4.5] s leaves the samples outside the window as they were
   fftspec -m filter --t0 2 --t1 4.5 --lowpass b_V=2 $tones | rows > "$IMD_WORK/a"
   rows < $tones | paste -d, - "$IMD_WORK/a" | awk -F, '
