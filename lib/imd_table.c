@@ -2,6 +2,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -92,6 +93,61 @@ imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t
     return IMD_OK;
 }
 
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Times that are not uniform (row `drift` is the first off the line from the first
+ * time to the last by more than tol): the row where the step breaks, against the
+ * record's step (the median step, which a few missing or extra rows do not move),
+ * and how.  Where no single step breaks (a slow drift, a row a little off), row
+ * `drift`, `off` s from the line. */
+static imd_status off_step(const imd_table *t, const double *times, size_t drift, double off,
+                           double tol, imd_err *err)
+{
+    size_t n = t->nrows - 1;
+    double *d = malloc(n * sizeof *d);
+    if (!d)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    for (size_t r = 0; r < n; r++)
+        d[r] = times[r + 1] - times[r];
+    qsort(d, n, sizeof *d, by_value);
+    double med = n % 2 ? d[n / 2] : d[n / 2 - 1] / 2 + d[n / 2] / 2;
+    free(d);
+    /* each step holds the rounding of two times: twice the tolerance of one */
+    size_t r = 1;
+    while (r < t->nrows && fabs(times[r] - times[r - 1] - med) <= 2 * tol)
+        r++;
+    /* the steps to 7 digits, enough for a tolerance of a millionth: the differences of
+     * decimal times hold the times' rounding (0.30000000000000004 - 0.2) */
+    char a[32], b[32], c[32], m[32];
+    snprintf(m, sizeof m, "%.7g", med);
+    if (r == t->nrows) {
+        imd_format_double(a, sizeof a, times[drift]);
+        return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[drift],
+                           "t_s %s is off the uniform step of %s s by %.3g s (more than a "
+                           "millionth of a step)",
+                           a, m, fabs(off));
+    }
+    double gap = times[r] - times[r - 1], k = round(gap / med);
+    imd_format_double(a, sizeof a, times[r]);
+    imd_format_double(b, sizeof b, times[r - 1]);
+    snprintf(c, sizeof c, "%.7g", gap);
+    if (k >= 2 && k <= 1e9 && fabs(gap - k * med) <= 2 * tol) {
+        char rows[48] = "a row is";
+        if (k > 2)
+            snprintf(rows, sizeof rows, "%.0f rows are", k - 1);
+        return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
+                           "t_s %s is off the uniform step of %s s: %s missing between t_s %s and %s",
+                           a, m, rows, b, a);
+    }
+    return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
+                       "t_s %s is off the uniform step of %s s: a step of %s s after t_s %s", a,
+                       m, c, b);
+}
+
 imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_err *err)
 {
     int c = imd_in_col(&t->in, "t_s");
@@ -118,13 +174,11 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
     double step = (times[t->nrows - 1] - times[0]) / (double)(t->nrows - 1);
     /* a millionth of a step, and the rounding of decimal times far from 0 (1e9 + 0.1 k) */
     double tol = 1e-6 * step + 4 * DBL_EPSILON * fmax(fabs(times[0]), fabs(times[t->nrows - 1]));
-    for (size_t r = 0; r < t->nrows; r++)
-        if (fabs(times[r] - (times[0] + (double)r * step)) > tol) {
-            imd_format_double(a, sizeof a, times[r]);
-            imd_format_double(b, sizeof b, step);
-            return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[r],
-                               "t_s %s is off the uniform step of %s s", a, b);
-        }
+    for (size_t r = 0; r < t->nrows; r++) {
+        double off = times[r] - (times[0] + (double)r * step);
+        if (fabs(off) > tol)
+            return off_step(t, times, r, off, tol, err);
+    }
     *rate = 1 / step;
     if (!isfinite(*rate) || step < DBL_MIN) { /* a denormal step: no rate, no frequencies */
         imd_format_double(b, sizeof b, step);

@@ -37,7 +37,9 @@ imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t
 /* The time column t_s: present, every cell a number, strictly increasing,
  * uniformly spaced to within 1e-6 of a step (and the rounding of decimal
  * times far from 0: 1e9 + 0.1 k s).  *rate is 1 / step (or the
- * stream's "#@ rate_hz" when it agrees). */
+ * stream's "#@ rate_hz" when it agrees).  Times that are not uniform are
+ * refused at the row where the step breaks against the median step (rows
+ * missing, or a step of another length), else at the first row off the line. */
 imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_err *err);
 
 #endif

@@ -223,7 +223,8 @@ endforeach()
 # Number text (docs/formats.md): a plain decimal and nothing else is read (strtod took
 # 0x0 and 0x1p-3, and calib copied them to its t_s), every number written in the strict
 # form (calib and fftspec wrote t_s as read), codes by one reader (encode packed 0x10 as 16,
-# 1e3 as 1000), a quoted cell kept on one line ('3\n' was echoed raw)
+# 1e3 as 1000), a quoted cell kept on one line ('3\n' was echoed raw), a missing row named
+# where it is (t_s 0.1 on line 3 was blamed for 0.7 missing)
 imd_cli(calib_time_hex 3 --one-line --stderr "(standard input):7: column 't_s': '0x1p-3' is hex, not a decimal number" -- sh -c "sed 's/^0.1,1,/0x1p-3,1,/' tests/data/codes-edge.csv | calib -q ${TINYSETS}")
 imd_cli(calib_time_canonical 0 --stdout-has same -- sh -c "sed -e 's/^0.1,1,/1e-1,1,/' -e 's/^0.2,2,/0.20000000000000001,2,/' -e 's/^0.3,3,/+.3,3,/' -e 's/^0.5,5,/0.50,5,/' tests/data/codes-edge.csv | calib -q ${TINYSETS} | grep -v '^#' > \"$IMD_WORK/a\" && grep -v '^#' tests/golden/calib_tiny.csv | cmp - \"$IMD_WORK/a\" && echo same")
 imd_cli(fftspec_cell_hex 3 --one-line --stderr "(standard input):3: column 'x_V': '0x10' is hex, not a decimal number" -- sh -c "printf 't_s,x_V\\n0,1\\n0.1,0x10\\n0.2,3\\n0.3,4\\n' | fftspec -m filter --lowpass x_V=1")
@@ -234,6 +235,9 @@ imd_cli(encode_code_fraction 3 --one-line --stderr "(standard input):2: column '
 imd_cli(encode_code_as_calib 0 --stdout-has "0,16,1000,2050,2051,2052,2053,2054,2055," -- sh -c "printf 't_s,p_code,q_code,r_code,ax_code,ay_code,az_code,dp_code,spare_code\\n0,0016,1000.000,2050.,2051,2052,2053,2054,2055\\n' | encode ${TINYS} | decode -q ${TINYS}")
 imd_cli(peaks_cell_newline 3 --one-line --stderr "(standard input):4: column 'theta_deg': '3\\n' is not a number" -- sh -c "printf 't_s,theta_deg\\n0,1\\n0.1,2\\n0.2,\"3\\n\"\\n' | peaks")
 imd_cli(fftspec_cell_long 3 --one-line --stderr-re "^fftspec: \\(standard input\\):3: column 'x_V': 'x{60}\\.\\.\\.' is not a number$" -- sh -c "printf 't_s,x_V\\n0,1\\n0.1,%s\\n' $(printf %05000d 0 | tr 0 x) | fftspec")
+imd_cli(fftspec_row_missing 3 --one-line --stderr "(standard input):9: t_s 0.8 is off the uniform step of 0.1 s: a row is missing between t_s 0.6 and 0.8" -- sh -c "seq 0 20 | grep -vx 7 | awk 'BEGIN { print \"t_s,x_V\" } { printf \"%.1f,%d\\n\", $1 / 10, $1 }' | fftspec -q")
+imd_cli(kin_row_missing 3 --one-line --stderr-re "^kin: \\(standard input\\):[0-9]+: t_s 0.8 is off the uniform step of 0.1 s: a row is missing between t_s 0.6 and 0.8$" -- sh -c "sed '/^0.7,/d' tests/golden/calib_demo.csv | kin --drop drops/demo/demo.ini")
+imd_cli(kinfit_row_missing 3 --one-line --stderr-re "^kinfit: \\(standard input\\):[0-9]+: t_s 0.8 is off the uniform step of 0.1 s: a row is missing between t_s 0.6 and 0.8$" -- sh -c "sed '/^0.7,/d' tests/golden/calib_demo.csv | kinfit --drop drops/demo/demo.ini")
 imd_cli(bad_decode_truncated_listing 1 --stderr "missing bytes: 4 (0x003C-0x003F)" -- sh -c "head -c 200 tests/data/tiny.lst | decode -l tests/data/tiny-layout.ini")
 imd_cli(bad_decode_cut_in_a_byte 1 --stderr ":6: damaged line: byte 4 has 1 hex digits" -- sh -c "head -c 175 tests/data/tiny.lst | decode -l tests/data/tiny-layout.ini")
 imd_cli(bad_encode_layout 3 --one-line --stderr "bad-layout.ini:6: scan.rate_hz" -- encode -l tests/data/bad-layout.ini tests/golden/decode_tiny.csv)

@@ -4,6 +4,7 @@
 #include <csv.h>
 
 #include "imd_stream.h"
+#include "imd_table.h"
 #include "imd_test.h"
 
 static char *write_to_string(void (*fill)(imd_out *), size_t *len)
@@ -485,8 +486,71 @@ static void test_plain_rows(void)
     CHECK(compared > 5000 && plain > 1000 && refused > 1000);
 }
 
+/* a t_s column of `n` rows, 0.1 s apart, the rows `skip` (a bit mask) left out and row
+ * `bent` moved by `by` s, into a table; imd_table_times's status, line and message */
+static imd_status times_of(int n, unsigned long skip, int bent, double by, imd_err *err,
+                           double *rate)
+{
+    char text[4096] = "t_s,x_V\n";
+    size_t at = strlen(text);
+    for (int i = 0; i < n; i++)
+        if (!(skip >> i & 1))
+            at += (size_t)snprintf(text + at, sizeof text - at, "%.17g,%d\n",
+                                   i / 10.0 + (i == bent ? by : 0), i);
+    const char *path = write_file("imd_test_times.csv", text);
+    imd_table t;
+    imd_status s = imd_table_read(&t, path, err);
+    if (s)
+        return s;
+    double times[64];
+    s = imd_table_times(&t, times, rate, err);
+    imd_table_free(&t);
+    return s;
+}
+
+static void expect_step(int n, unsigned long skip, int bent, double by, long line,
+                        const char *cause)
+{
+    imd_err err = {0};
+    double rate;
+    CHECK_INT(times_of(n, skip, bent, by, &err, &rate), IMD_EINPUT);
+    CHECK_INT(err.line, line);
+    if (!strstr(err.msg, cause))
+        fprintf(stderr, "  message was: %s\n", err.msg);
+    CHECK(strstr(err.msg, cause) != NULL);
+}
+
+/* the row where the uniform step breaks, not the first to drift past the tolerance
+ * (0.7 missing of 0..2 s was blamed on line 3, t_s 0.1) */
+static void test_time_steps(void)
+{
+    expect_step(21, 1ul << 7, -1, 0, 9,
+                "t_s 0.8 is off the uniform step of 0.1 s: a row is missing between t_s 0.6 "
+                "and 0.8");
+    expect_step(21, 7ul << 15, -1, 0, 17,
+                "t_s 1.8 is off the uniform step of 0.1 s: 3 rows are missing between t_s "
+                "1.4 and 1.8");
+    expect_step(21, 1ul << 1, -1, 0, 3, "t_s 0.2 is off the uniform step of 0.1 s: a row is "
+                                        "missing between t_s 0 and 0.2");
+    expect_step(21, 0, 2, 0.01, 4,
+                "t_s 0.21000000000000002 is off the uniform step of 0.1 s: a step of 0.11 s "
+                "after t_s 0.1");
+    expect_step(21, 0, 20, 0.03, 22, "t_s 2.03 is off the uniform step of 0.1 s: a step of "
+                                     "0.13 s after t_s 1.9");
+    /* a clean column: the rate and the tolerance as they were (1e-6 of a step) */
+    imd_err err = {0};
+    double rate = 0;
+    CHECK_INT(times_of(21, 0, 5, 0.9e-7, &err, &rate), IMD_OK);
+    CHECK(imd_test_same_bits(rate, 1 / (2.0 / 20)));
+    CHECK_INT(times_of(21, 0, 5, 1.1e-7, &err, &rate), IMD_EINPUT);
+    CHECK_INT(err.line, 7); /* no step broken: the row off the line, and by how much */
+    CHECK_STR(err.msg, "t_s 0.50000011 is off the uniform step of 0.1 s by 1.1e-07 s (more "
+                       "than a millionth of a step)");
+}
+
 int main(void)
 {
+    test_time_steps();
     test_write();
     test_codes();
     test_format_double();
