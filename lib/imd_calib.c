@@ -657,10 +657,17 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         imd_flagset flags;
         if ((st = read_flags(in, flags_col, map, &flags, err)) != IMD_OK)
             goto done;
-        /* the cells passed through, copied: the row waits */
+        /* the cells passed through, copied: the row waits; a numeric one (a unit in its
+         * column's name) must be a number, as every stream's (docs/formats.md) */
         size_t need = 1;
-        for (size_t i = 0; i < r.npass; i++)
+        for (size_t i = 0; i < r.npass; i++) {
+            double v;
+            int missing;
+            if (strchr(in->cols[pass[i]], '_') &&
+                (st = imd_in_double(in, (size_t)pass[i], &v, &missing, err)) != IMD_OK)
+                goto done;
             need += strlen(in->fields[pass[i]]) + 1;
+        }
         if (need > w->cap) {
             char *g = realloc(w->text, need);
             if (!g) {

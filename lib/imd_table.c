@@ -29,12 +29,26 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
     if (s)
         return s;
     size_t nc = t->in.ncols;
+    /* the columns whose names carry a unit hold numbers (docs/formats.md: only a column
+     * without one, flags, is text): each cell is checked here, used by the tool or not, so
+     * that no tool passes on or ignores a cell the format refuses */
+    unsigned char *number = malloc(nc ? nc : 1);
+    if (!number)
+        goto oom;
+    for (size_t c = 0; c < nc; c++)
+        number[c] = strchr(t->in.cols[c], '_') != NULL;
     int row;
     while ((row = imd_in_row(&t->in, err)) > 0) {
         if (grow((void **)&t->cell, &t->cap_cells, (t->nrows + 1) * nc, sizeof *t->cell) ||
             grow((void **)&t->line, &t->cap_lines, t->nrows + 1, sizeof *t->line))
             goto oom;
         for (size_t c = 0; c < nc; c++) {
+            double v;
+            int missing;
+            if (number[c] && imd_in_double(&t->in, c, &v, &missing, err)) {
+                row = -1;
+                goto refused;
+            }
             size_t len = strlen(t->in.fields[c]) + 1;
             if (grow((void **)&t->arena, &t->arena_cap, t->arena_len + len, 1))
                 goto oom;
@@ -44,6 +58,8 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
         }
         t->line[t->nrows++] = t->in.row_line;
     }
+refused:
+    free(number);
     if (row < 0) {
         s = err->status;
         imd_table_free(t);
@@ -51,6 +67,7 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
     }
     return IMD_OK;
 oom:
+    free(number);
     imd_table_free(t);
     return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
 }

@@ -19,6 +19,9 @@ typedef struct imd_table {
     size_t cap_cells, cap_lines;
 } imd_table;
 
+/* The stream whole.  Every cell of a column whose name carries a unit (a '_':
+ * every column but flags) is blank or a finite number, or IMD_EINPUT names its
+ * line and column (imd_in_double's message), whether the tool uses it or not. */
 imd_status imd_table_read(imd_table *t, const char *path, imd_err *err);
 void imd_table_free(imd_table *t);
 

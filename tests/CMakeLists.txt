@@ -320,6 +320,27 @@ set(KROW ",0,0,0,0,0,-9.8\\n")
 imd_cli(kin_exact_times 0 --stdout-has "406 rows, 0 inexact" -- sh -c "kin -q --drop drops/demo/demo.ini tests/golden/calib_demo.csv > $IMD_WORK/k && grep -v '^#' $IMD_WORK/k | tail -n +2 | awk -F, '{ n++ } $1 !~ /^[0-9]+(\\.[0-9])?$/ { bad++ } END { print n \" rows, \" bad + 0 \" inexact\" }'")
 imd_cli(kin_offset_times 0 --stdout-has "406 rows from 1000000000 to 1000000040.5, 1000000000.3 fourth" -- sh -c "awk -F, 'BEGIN { OFS = \",\" } /^[0-9]/ { $1 = sprintf(\"%.1f\", $1 + 1e9) } { print }' tests/golden/calib_demo.csv > $IMD_WORK/in && kin -q --drop drops/demo/demo.ini $IMD_WORK/in > $IMD_WORK/k && grep -v '^#' $IMD_WORK/k | tail -n +2 | awk -F, 'NR == 1 { a = $1 } NR == 4 { f = $1 } { n++ } { z = $1 } END { print n \" rows from \" a \" to \" z \", \" f \" fourth\" }'")
 imd_cli(kin_outlier 3 --one-line --stderr "the integration cannot follow the signals at t = 0.4" -- sh -c "awk -F, 'BEGIN { OFS = \",\" } /^0.5,/ { $3 = \"1e8\" } { print }' tests/golden/calib_demo.csv | kin -q --drop drops/demo/demo.ini")
+# the calibrated demo with the cell of column COL in the row of time ROW set to VALUE, into OUT
+function(demo_cell out row col value)
+  set(${out} "awk -F, 'BEGIN { OFS = \",\" } /^${row},/ { $${col} = \"${value}\" } { print }' tests/golden/calib_demo.csv" PARENT_SCOPE)
+endfunction()
+# every numeric column (a unit in its name) is read as numbers, used or not: spare_V = nan
+# at 5 s (line 79), and fftspec's filter refuses what it would pass through
+demo_cell(KNF_spare 5 10 nan)
+foreach(tool "kin -q --drop drops/demo/demo.ini" "kinfit -q --drop drops/demo/demo.ini" "peaks -q -c p_rad_s" "fftspec -q -m filter --lowpass dp_mmH2O=2.5")
+  string(REGEX REPLACE " .*" "" name "${tool}")
+  imd_cli(${name}_unused_nan 3 --one-line --stderr "(standard input):79: column 'spare_V': 'nan' is not a finite number" -- sh -c "${KNF_spare} | ${tool}")
+endforeach()
+foreach(cell nan x 1e999 inf)
+  demo_cell(KNF_cell 1.9 3 ${cell})
+  imd_cli(fftspec_filter_bad_${cell} 3 --one-line --stderr-re "\\(standard input\\):48: column 'q_rad_s': '${cell}' is not a (finite )?number" -- sh -c "${KNF_cell} | fftspec -m filter --lowpass dp_mmH2O=2.5")
+endforeach()
+imd_cli(compare_unused_nan 3 --one-line --stderr "b.csv:83: column 'gamma_printed_deg': 'nan' is not a finite number" -- sh -c "kin -q --drop drops/demo/demo.ini tests/golden/calib_demo.csv > $IMD_WORK/a.csv && awk -F, 'BEGIN { OFS = \",\" } /^5,/ { $25 = \"nan\" } { print }' $IMD_WORK/a.csv > $IMD_WORK/b.csv && compare -q $IMD_WORK/b.csv $IMD_WORK/a.csv")
+# calib checks a numeric column it passes through as read
+imd_cli(calib_pass_nan 3 --one-line --stderr "(standard input):30: column 'extra_V': 'nan' is not a finite number" -- sh -c "decode -q drops/demo/demo.lst | awk -F, 'BEGIN { OFS = \",\" } /^t_s,/ { $11 = \"extra_V\" } /^[0-9]/ { $11 = $1 == \"0.5\" ? \"nan\" : 1 } { print }' | calib -q")
+imd_cli(calib_pass_number 0 --stdout-has "t_s,extra_V,p_rad_s" -- sh -c "decode -q drops/demo/demo.lst | awk -F, 'BEGIN { OFS = \",\" } /^t_s,/ { $11 = \"extra_V\" } /^[0-9]/ { $11 = 1 } { print }' | calib -q")
+# sim refuses a nan in kin's --ic file (kin never writes one) by its line
+imd_cli(sim_ic_nan 3 --one-line --stderr "bad.ini:6: [initial_conditions] phi_deg: not a number" -- sh -c "kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic.ini tests/golden/calib_demo.csv > /dev/null && sed 's/^phi_deg = .*/phi_deg = nan/' $IMD_WORK/ic.ini > $IMD_WORK/bad.ini && sim -m drops/demo/model.ini --ic $IMD_WORK/bad.ini")
 imd_cli(kin_short_record 3 --one-line --stderr "the record is 0.04 s long: kin's output ends 0.2 s before the last sample" -- sh -c "${KIN3}0${KROW}0.01${KROW}0.02${KROW}0.03${KROW}0.04${KROW}' | kin -q --drop drops/demo/demo.ini")
 imd_cli(kin_step_longer 2 --one-line --stderr "the output step 50 s is longer than the record (40.7 s)" -- kin -q --drop drops/demo/demo.ini --step 50 tests/golden/calib_demo.csv)
 imd_cli(kin_rows_limit 3 --one-line --stderr "would be 2e+301 output rows: more than 1000000" -- sh -c "${KIN3}0${KROW}1e300${KROW}2e300${KROW}' | kin -q --drop drops/demo/demo.ini")
