@@ -2,6 +2,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -183,6 +184,7 @@ void imd_kin_signals_free(imd_kin_signals *s)
     for (int k = 0; k < 3; k++)
         free(s->rate_dot[k]);
     free(s->t);
+    free(s->line);
     memset(s, 0, sizeof *s);
 }
 
@@ -263,6 +265,14 @@ imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_
     }
     if (!st)
         st = imd_kin_signals_init(s, keep, times, x, err);
+    if (!st) { /* the samples' lines, for a message of the integration's (imd_kin_run) */
+        snprintf(s->name, sizeof s->name, "%s", t->in.name);
+        s->line = malloc((s->n ? s->n : 1) * sizeof *s->line);
+        if (s->line)
+            memcpy(s->line, t->line, s->n * sizeof *s->line);
+        else
+            st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    }
     if (!st)
         imd_table_drop_cells(t);
     for (int k = 0; k < IMD_KIN_NCH; k++)
@@ -340,13 +350,15 @@ double imd_kin_signal_at(const imd_kin_signals *s, int k, double t, double *slop
 /* ---- the equations ---------------------------------------------------------------------- */
 
 typedef struct inputs {
-    double p, q, r, pd, qd, rd, a[3], wN, wN_dot;
+    double p, q, r, pd, qd, rd, a[3], dp, wN, wN_dot;
     int have_wN;
 } inputs;
 
 typedef struct run_ctx {
     const imd_kin_config *c;
     imd_kin_signals *s;
+    int bad;      /* rhs met a slope of the state (0-8) that is not finite; -1: none */
+    double bad_t; /* s: where */
 } run_ctx;
 
 double imd_kin_F2(const imd_kin_config *c, double t, double *dF2)
@@ -381,9 +393,11 @@ static void read_inputs(const run_ctx *x, double t, inputs *in)
         in->a[i] = value_at(s, IMD_KIN_AX + i, &w) + c->bias[IMD_KIN_AX + i];
     in->have_wN = 0;
     in->wN = in->wN_dot = NAN;
+    in->dp = 0;
     if (s->have_dp) {
         /* w_N = F1 F2(t) sqrt(2 dp / rho), dp in Pa (3.8.4); never the root of dp <= 0 */
         double dp = (value_at(s, IMD_KIN_DP, &w) + c->bias[IMD_KIN_DP]) * IMD_G_N;
+        in->dp = dp; /* (not finite where a sample overflows the cubic: no "dp <= 0") */
         double ddp = slope_at(s, IMD_KIN_DP, &w) * IMD_G_N, dF2, F2 = imd_kin_F2(c, t, &dF2);
         if (dp > 0) {
             double root = sqrt(2 * dp / c->rho);
@@ -402,7 +416,7 @@ static int substituting(const imd_kin_config *c, double t)
 /* y: phi theta psi, u v w (O, body), X Y Z (P, inertial) */
 static int rhs(double t, const double y[], double dy[], void *params)
 {
-    const run_ctx *x = params;
+    run_ctx *x = params;
     const imd_kin_config *c = x->c;
     inputs in;
     read_inputs(x, t, &in);
@@ -440,6 +454,17 @@ static int rhs(double t, const double y[], double dy[], void *params)
     double VP[3] = {u + q * c->z_ref, v - p * c->z_ref, w};
     for (int i = 0; i < 3; i++)
         dy[6 + i] = L[i][0] * VP[0] + L[i][1] * VP[1] + L[i][2] * VP[2];
+    /* a sample far out of range overflows the products (q * q, the cubics' terms): the
+     * integration stops at once, rather than carry NaN's the step control lets pass (the
+     * state is made of the slopes: an output row's check has the rest).  One sum asks all
+     * nine slopes; only when it is not finite (or overflows) is each asked */
+    double sum = dy[0] + dy[1] + dy[2] + dy[3] + dy[4] + dy[5] + dy[6] + dy[7] + dy[8];
+    for (int i = 0; !isfinite(sum) && i < 9; i++)
+        if (!isfinite(dy[i])) {
+            x->bad = i;
+            x->bad_t = t;
+            return GSL_EBADFUNC;
+        }
     return GSL_SUCCESS;
 }
 
@@ -460,6 +485,7 @@ static void fill_state(const run_ctx *x, double t, const double y[], imd_kin_sta
     }
     s->no_airspeed = wanted && !in.have_wN;
     s->wN = in.wN;
+    s->dp = in.dp;
     s->X = y[6], s->Y = y[7], s->Z = y[8];
     /* a point (0, 0, z) of the axis moves at V_O + w x (0, 0, z) = (u + q z, v - p z, w) */
     s->uP = s->u + s->q * c->z_ref, s->vP = s->v - s->p * c->z_ref, s->wP = s->w;
@@ -481,6 +507,80 @@ static void fill_state(const run_ctx *x, double t, const double y[], imd_kin_sta
         s->omega_I[i] = L[i][0] * s->p + L[i][1] * s->q + L[i][2] * s->r;
     s->omega_XY = hypot(s->omega_I[0], s->omega_I[1]);         /* 2.32 */
     s->delta = atan2(s->omega_I[1], s->omega_I[0]);            /* 2.33 */
+}
+
+/* ---- quantities that are not finite ----------------------------------------------------- */
+
+static const char *const state_name[9] = {"phi", "theta", "psi", "u_O", "v_O",
+                                          "w_O", "X_P", "Y_P", "Z_P"};
+
+/* The first of an output row's quantities that is not finite, or NULL (w_N is NAN where
+ * there is no airspeed and gamma_printed at 0/0, both by design: neither is ever infinite;
+ * a dp that is not finite would pass for "not positive", no airspeed). */
+static const char *nonfinite_quantity(const imd_kin_state *s)
+{
+    const double v[] = {s->phi, s->theta, s->psi, s->u, s->v, s->w, s->X, s->Y, s->Z,
+                        s->p, s->q, s->r, s->uP, s->vP, s->wP, s->Vcp, s->alpha_cp,
+                        s->beta_cp, s->Vnose, s->alpha_r_nose, s->attitude, s->gamma,
+                        s->omega_I[0], s->omega_I[1], s->omega_I[2], s->omega_XY, s->delta,
+                        s->dp, isnan(s->wN) ? 0 : s->wN,
+                        isnan(s->gamma_printed) ? 0 : s->gamma_printed};
+    static const char *const name[] = {
+        "phi", "theta", "psi", "u_O", "v_O", "w_O", "X_P", "Y_P", "Z_P", "p", "q", "r", "u_P",
+        "v_P", "w_P", "V_cp", "alpha_cp", "beta_cp", "V_nose", "alpha_r_nose", "attitude",
+        "gamma", "omega_X", "omega_Y", "omega_Z", "omega_XY", "delta", "dp", "w_N",
+        "gamma_printed"};
+    _Static_assert(sizeof v / sizeof v[0] == sizeof name / sizeof name[0], "one name a value");
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (!isfinite(v[i]))
+            return name[i];
+    return NULL;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The integration's refusal at t, for the cause fmt gives.  Its cause is a sample far out of
+ * its range (the signals are finite numbers: imd_kin_signals_load), so the message names, by
+ * its line, the sample that stands out most from its channel (|x| over the channel's median
+ * |x|) among those the state at t was built from: every one before t, and the two after t's
+ * interval that Steffen's and the TRPLS slopes' cubics reach (a sample of dp = 1e200 mmH2O
+ * at 1.9 s, through the w_N it substitutes, stops the demo's integration at 3 s). */
+static imd_status refuse_at(const imd_kin_signals *s, double t, imd_err *err, const char *fmt,
+                            ...) __attribute__((format(printf, 4, 5)));
+static imd_status refuse_at(const imd_kin_signals *s, double t, imd_err *err, const char *fmt,
+                            ...)
+{
+    double *abs_x = malloc(s->n * sizeof *abs_x), most = -1;
+    if (!abs_x)
+        return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+    spot w = spot_of(s, t);
+    size_t hi = w.i + 3 < s->n ? w.i + 3 : s->n - 1, at = 0;
+    int ch = 0;
+    for (int k = 0; k < IMD_KIN_NCH; k++) {
+        if (k == IMD_KIN_DP && !s->have_dp)
+            continue;
+        for (size_t i = 0; i < s->n; i++)
+            abs_x[i] = fabs(s->x[k][i]);
+        qsort(abs_x, s->n, sizeof *abs_x, by_value);
+        double median = fmax(abs_x[s->n / 2], DBL_MIN);
+        for (size_t i = 0; i <= hi; i++)
+            if (fabs(s->x[k][i]) / median > most)
+                most = fabs(s->x[k][i]) / median, at = i, ch = k;
+    }
+    free(abs_x);
+    char cause[IMD_ERR_MSG], v[32];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cause, sizeof cause, fmt, ap);
+    va_end(ap);
+    imd_format_double(v, sizeof v, s->x[ch][at]);
+    return imd_err_set(err, IMD_EINPUT, s->name[0] ? s->name : NULL, s->line ? s->line[at] : 0,
+                       "%s (the sample that stands out most until there: %s = %s at t = %g s)",
+                       cause, imd_kin_channel[ch], v, s->t[at]);
 }
 
 /* ---- the output times ------------------------------------------------------------------ */
@@ -625,7 +725,7 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
         return status;
     size_t k_ic;
     int want_ic = imd_kin_ic_row(c, &g, &k_ic, NULL) == IMD_OK;
-    run_ctx x = {c, sig};
+    run_ctx x = {c, sig, -1, 0};
     gsl_odeiv2_system sys = {rhs, NULL, 9, &x};
     const gsl_odeiv2_step_type *stepper[] = {gsl_odeiv2_step_rk8pd, gsl_odeiv2_step_msadams};
     double tol = c->tolerance > 0 ? c->tolerance : 1e-10;
@@ -674,23 +774,28 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
                     gsl_odeiv2_driver_reset(d);
                 }
             }
+            if (rc == GSL_EBADFUNC && x.bad >= 0) {
+                status = refuse_at(sig, x.bad_t, err,
+                                   "the slope of %s is not finite at t = %g s: the integration "
+                                   "cannot follow the signals",
+                                   state_name[x.bad], x.bad_t);
+                break;
+            }
             if (rc == GSL_EBADFUNC || fabs(cos(y[1])) < sin(0.5 * M_PI / 180)) {
                 res->stopped_theta = 1;
                 res->theta_stop = y[1];
                 break;
             }
             if (rc == GSL_EMAXITER) {
-                status = imd_err_set(err, IMD_EINPUT, NULL, 0,
-                                     "the integration cannot follow the signals at t = %g s: "
-                                     "more than %lu steps before t = %g s (a sample far out of "
-                                     "its range?)",
-                                     t, nmax, to);
+                status = refuse_at(sig, t, err,
+                                   "the integration cannot follow the signals at t = %g s: "
+                                   "more than %lu steps before t = %g s",
+                                   t, nmax, to);
                 break;
             }
             if (rc != GSL_SUCCESS) {
-                status = imd_err_set(err, IMD_EINPUT, NULL, 0,
-                                     "the integration failed at t = %g s (GSL: %s)", t,
-                                     gsl_strerror(rc));
+                status = refuse_at(sig, t, err, "the integration failed at t = %g s (GSL: %s)",
+                                   t, gsl_strerror(rc));
                 break;
             }
         }
@@ -701,6 +806,14 @@ imd_status imd_kin_run(const imd_kin_config *c, imd_kin_signals *sig, imd_kin_si
         }
         imd_kin_state s;
         fill_state(&x, target, y, &s);
+        const char *bad = nonfinite_quantity(&s);
+        if (bad) {
+            status = refuse_at(sig, target, err,
+                               "%s is not finite at t = %g s: the integration cannot follow "
+                               "the signals",
+                               bad, target);
+            break;
+        }
         res->no_airspeed += s.no_airspeed;
         if (want_ic && k == k_ic) {
             res->ic = s;

@@ -74,6 +74,8 @@ typedef struct imd_kin_signals {
     int have_dp;
     double *coef[IMD_KIN_NCH + 3]; /* each series' cubics, 4 an interval (imd_steffen_coef) */
     double per_dt;                 /* 1/s: intervals per second, to guess t's interval */
+    char name[256];                /* the stream they came from, for messages; "": none */
+    long *line;                    /* each sample's line in it; NULL: not known */
 } imd_kin_signals;
 
 /* How many of the n samples (times increasing) lie at or before the configuration's
@@ -87,7 +89,7 @@ size_t imd_kin_until_touchdown(const imd_kin_config *c, const double *t, size_t 
  * (imd_kin_until_touchdown; c may be NULL: every sample).  IMD_EINPUT names a
  * missing column, or the line and time of a missing sample.  The table's
  * cells are dropped after (its header and metadata stay); s->n is the samples
- * kept. */
+ * kept; s->name and s->line name the stream and the samples' lines. */
 imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_config *c,
                                 double *rate, imd_err *err);
 
@@ -119,6 +121,7 @@ typedef struct imd_kin_state {
     double alpha_cp, beta_cp;        /* rad (2.10, 2.11) */
     double Vnose, alpha_r_nose;      /* m/s, rad: resultant at the nose (2.7, 2.8) */
     double wN;                       /* m/s: Pitot airspeed at the nose; NAN: none */
+    double dp;                       /* Pa: the Pitot pressure it is from; 0: no Pitot channel */
     double attitude, gamma;          /* rad (2.28; 2.29 read as the axis's azimuth in IXY) */
     double gamma_printed;            /* rad: 2.29 as printed, atan(-sin phi cot theta); NAN: 0/0 */
     double omega_I[3], omega_XY, delta; /* rad/s, rad/s, rad (2.30-2.33) */
@@ -174,7 +177,13 @@ double imd_kin_F2(const imd_kin_config *c, double t, double *dF2);
  * where the inputs' cubics join, so that no step straddles a join.  It may take
  * at most 1000 steps per input sample (and 2000 more) in one output step: a
  * signal it cannot follow (one sample of 1e8 rad/s) stops it with IMD_EINPUT and
- * the time, instead of running for minutes. */
+ * the time, instead of running for minutes.  A slope of the state (at any of
+ * the driver's evaluations) or an output row's quantity, the state among them,
+ * that is not finite (one sample of 1e308 rad/s overflows them) is IMD_EINPUT
+ * too, naming the quantity and the time.  Each of these refusals (and GSL's
+ * failures) names, by its line in sig's stream (sig->line), the sample that
+ * stands out most until there; the rows before it have gone to the sink, that
+ * row and the result's ic have not. */
 imd_status imd_kin_run(const imd_kin_config *cfg, imd_kin_signals *sig, imd_kin_sink sink,
                        void *user, imd_kin_result *res, imd_err *err);
 

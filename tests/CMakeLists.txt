@@ -319,11 +319,24 @@ set(KIN3 "printf 't_s,p_rad_s,q_rad_s,r_rad_s,ax_m_s2,ay_m_s2,az_m_s2\\n")
 set(KROW ",0,0,0,0,0,-9.8\\n")
 imd_cli(kin_exact_times 0 --stdout-has "406 rows, 0 inexact" -- sh -c "kin -q --drop drops/demo/demo.ini tests/golden/calib_demo.csv > $IMD_WORK/k && grep -v '^#' $IMD_WORK/k | tail -n +2 | awk -F, '{ n++ } $1 !~ /^[0-9]+(\\.[0-9])?$/ { bad++ } END { print n \" rows, \" bad + 0 \" inexact\" }'")
 imd_cli(kin_offset_times 0 --stdout-has "406 rows from 1000000000 to 1000000040.5, 1000000000.3 fourth" -- sh -c "awk -F, 'BEGIN { OFS = \",\" } /^[0-9]/ { $1 = sprintf(\"%.1f\", $1 + 1e9) } { print }' tests/golden/calib_demo.csv > $IMD_WORK/in && kin -q --drop drops/demo/demo.ini $IMD_WORK/in > $IMD_WORK/k && grep -v '^#' $IMD_WORK/k | tail -n +2 | awk -F, 'NR == 1 { a = $1 } NR == 4 { f = $1 } { n++ } { z = $1 } END { print n \" rows from \" a \" to \" z \", \" f \" fourth\" }'")
-imd_cli(kin_outlier 3 --one-line --stderr "the integration cannot follow the signals at t = 0.4" -- sh -c "awk -F, 'BEGIN { OFS = \",\" } /^0.5,/ { $3 = \"1e8\" } { print }' tests/golden/calib_demo.csv | kin -q --drop drops/demo/demo.ini")
+imd_cli(kin_outlier 3 --one-line --stderr "(standard input):34: the integration cannot follow the signals at t = 0.4" -- sh -c "awk -F, 'BEGIN { OFS = \",\" } /^0.5,/ { $3 = \"1e8\" } { print }' tests/golden/calib_demo.csv | kin -q --drop drops/demo/demo.ini")
+# a sample that overflows the integration (q = 1e308 rad/s at 1.9 s, line 48) is refused, by
+# its line, with what went non-finite and when; --ic is not written; kinfit runs the same
+# integration.  dp = 1e308 mmH2O overflows the Pitot pressure (not "dp <= 0"), ax = 1e160
+# an output row's V_cp; dp = 1e200 stops GSL at 3 s, the sample named all the same
 # the calibrated demo with the cell of column COL in the row of time ROW set to VALUE, into OUT
 function(demo_cell out row col value)
   set(${out} "awk -F, 'BEGIN { OFS = \",\" } /^${row},/ { $${col} = \"${value}\" } { print }' tests/golden/calib_demo.csv" PARENT_SCOPE)
 endfunction()
+demo_cell(KNF_q 1.9 3 1e308)
+imd_cli(kin_nonfinite 3 --one-line --stderr "(standard input):48: the slope of phi is not finite at t = 1.8 s: the integration cannot follow the signals (the sample that stands out most until there: q_rad_s = 1e+308 at t = 1.9 s)" -- sh -c "${KNF_q} | kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic.ini > /dev/null\; s=$?\; if [ -e $IMD_WORK/ic.ini ]\; then echo 'ic.ini written' >&2\; fi\; exit $s")
+imd_cli(kinfit_nonfinite 3 --one-line --stderr "(standard input):48: the slope of phi is not finite at t = 1.8 s" -- sh -c "${KNF_q} | kinfit -q --drop drops/demo/demo.ini")
+demo_cell(KNF_dp 1.9 8 1e308)
+imd_cli(kin_nonfinite_dp 3 --one-line --stderr "(standard input):48: dp is not finite at t = 1.8 s" -- sh -c "${KNF_dp} | kin -q --drop drops/demo/demo.ini")
+demo_cell(KNF_ax 1.9 5 1e160)
+imd_cli(kin_nonfinite_row 3 --one-line --stderr "(standard input):48: V_cp is not finite at t = 1.9 s" -- sh -c "${KNF_ax} | kin -q --drop drops/demo/demo.ini")
+demo_cell(KNF_gsl 1.9 8 1e200)
+imd_cli(kin_failed_named 3 --one-line --stderr "(standard input):48: the integration failed at t = 3 s (GSL: failure) (the sample that stands out most until there: dp_mmH2O = 1e+200 at t = 1.9 s)" -- sh -c "${KNF_gsl} | kin -q --drop drops/demo/demo.ini")
 # every numeric column (a unit in its name) is read as numbers, used or not: spare_V = nan
 # at 5 s (line 79), and fftspec's filter refuses what it would pass through
 demo_cell(KNF_spare 5 10 nan)
