@@ -202,6 +202,9 @@ imd_status imd_fftspec_parse_quantities(const char *option, const char *list, un
         if (k < 0 && !s)
             s = imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not one of: %s",
                             option, v[i], imd_quantity_words);
+        if (k >= 0 && (*out & 1u << k) && !s)
+            s = imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is named twice",
+                            option, v[i]);
         if (k >= 0)
             *out |= 1u << k;
         free(v[i]);

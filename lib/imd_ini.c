@@ -81,6 +81,12 @@ static char *read_line(char *str, int num, void *stream)
     s[len] = '\0';
     if (*s == '[' && strcspn(s, "]") > INIH_MAX_SECTION)
         return refuse(r, "a section name", INIH_MAX_SECTION - 1);
+    /* inih (Debian's is built so) takes "key : value" too, at a ':' before any '=' */
+    if (*s && *s != '[' && s[strcspn(s, "=:")] == ':') {
+        imd_err_set(r->err, IMD_EINPUT, r->path, *r->line,
+                    "not a [section] or key = value line: a ':' before any '='");
+        return stop(r, IMD_EINPUT);
+    }
     if (len + 2 > (size_t)num) /* the line, its newline and the NUL in inih's buffer */
         return refuse(r, "a key = value line", num - 2);
     memcpy(str, s, len);

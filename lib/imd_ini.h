@@ -9,7 +9,7 @@
  * lines).  Refused, naming the file and the line (IMD_EINPUT): a NUL byte,
  * a line of more than IMD_INI_LINE_MAX characters, a key line or section
  * name longer than inih takes, a key given twice in one section, a line that
- * is neither.  A file that cannot be opened or read (a directory) is IMD_EIO. */
+ * is neither (inih's `key : value` among them).  A file that cannot be opened or read (a directory) is IMD_EIO. */
 #ifndef IMD_INI_H
 #define IMD_INI_H
 

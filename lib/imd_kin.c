@@ -263,6 +263,8 @@ imd_status imd_kin_signals_load(imd_kin_signals *s, imd_table *t, const imd_kin_
                                  "sample (fftspec --fill linear bridges gaps)",
                                  imd_kin_channel[k], times[r]);
     }
+    if (!st && keep < 3) /* as imd_kin_signals_init refuses it, with the stream's name */
+        st = imd_err_set(err, IMD_EINPUT, t->in.name, 0, "%zu samples: kin needs 3 or more", keep);
     if (!st)
         st = imd_kin_signals_init(s, keep, times, x, err);
     if (!st) { /* the samples' lines, for a message of the integration's (imd_kin_run) */

@@ -430,13 +430,21 @@ static imd_status check_geometry(const imd_model *m, imd_err *err)
     return IMD_OK;
 }
 
-static imd_status load_table(imd_model *m, imd_err *err)
+/* The table [canopy] table names, beside the model; one that cannot be opened or read is
+ * named as resolved, after where it was named (`where`, the model's file or "--set", and the
+ * line: "m.ini:23: [canopy] table: ../t.csv: cannot open: ..."). */
+static imd_status load_table(imd_model *m, const char *where, long line, imd_err *err)
 {
     imd_canopy_free(&m->table);
     char *table = imd_ini_beside(m->path, m->table_path); /* beside the model */
     imd_status s = table ? imd_canopy_read(&m->table, table, err)
                          : imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     free(table);
+    if (s == IMD_EIO) {
+        char why[IMD_ERR_MSG + 256];
+        imd_err_format(err, why, sizeof why);
+        s = imd_err_set(err, IMD_EIO, where, line, "[canopy] table: %s", why);
+    }
     return s;
 }
 
@@ -462,7 +470,7 @@ imd_status imd_model_set(imd_model *m, const char *assignment, imd_err *err)
             if (g == 1) /* the start is now the option's */
                 m->ic.source = "--set", m->ic.line = 0;
             imd_status s = k->off == offsetof(imd_model, table_path) && g == 0
-                               ? load_table(m, err)
+                               ? load_table(m, "--set", 0, err)
                                : IMD_OK;
             if (!s && check_geometry(m, err)) {
                 char why[IMD_ERR_MSG];
@@ -496,8 +504,9 @@ imd_status imd_model_read(imd_model *m, const char *path, imd_err *err)
     }
     if (!s && !m->name && !(m->name = dup_text(path)))
         s = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
-    if (!s)
-        s = load_table(m, err);
+    for (size_t i = 0; !s && i < NMODEL; i++) /* the key is required: it was given */
+        if (model_keys[i].off == offsetof(imd_model, table_path))
+            s = load_table(m, path, r.seen[i][0], err);
     if (!s)
         s = check_geometry(m, err);
     if (s) {

@@ -46,6 +46,18 @@ static void take(const imd_tool_doc *doc, imd_args *args, imd_buf *history, int 
     imd_buf_printf(history, "--%s%s%s", doc->opts[i].name, value ? "=" : "", value ? value : "");
 }
 
+/* An option's value is never empty: "" names no file, no number, no list (and would be
+ * taken for one: "cannot open layout", "--columns names none"). */
+static imd_status take_value(const imd_tool_doc *doc, imd_args *args, imd_buf *history, int i,
+                             const char *value, imd_err *err)
+{
+    if (!value[0])
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': the value %s is empty",
+                           doc->opts[i].name, doc->opts[i].arg);
+    take(doc, args, history, i, value);
+    return IMD_OK;
+}
+
 void imd_args_free(imd_args *args)
 {
     free(args->history);
@@ -96,6 +108,9 @@ static imd_status parse(const imd_tool_doc *doc, int argc, char **argv, imd_args
             if (!eq && strcmp(name, "help") == 0) { args->help = 1; continue; }
             if (!eq && strcmp(name, "version") == 0) { args->version = 1; continue; }
             if (!eq && strcmp(name, "man") == 0) { args->man = 1; continue; }
+            if (eq && imd_word_index("help version man", name, len) >= 0)
+                return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%.*s' takes no value",
+                                   (int)len, name);
             int i = find_long(doc, name, len);
             if (i < 0)
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "unknown option '--%.*s'", (int)len,
@@ -105,10 +120,9 @@ static imd_status parse(const imd_tool_doc *doc, int argc, char **argv, imd_args
                     return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s' takes no value",
                                        doc->opts[i].name);
                 take(doc, args, history, i, NULL);
-            } else if (eq) {
-                take(doc, args, history, i, eq + 1);
-            } else if (k + 1 < argc) {
-                take(doc, args, history, i, argv[++k]);
+            } else if (eq || k + 1 < argc) {
+                if (take_value(doc, args, history, i, eq ? eq + 1 : argv[++k], err))
+                    return IMD_EUSAGE;
             } else {
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s' needs a value %s",
                                    doc->opts[i].name, doc->opts[i].arg);
@@ -123,11 +137,10 @@ static imd_status parse(const imd_tool_doc *doc, int argc, char **argv, imd_args
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "unknown option '-%c'", *c);
             if (!doc->opts[i].arg) {
                 take(doc, args, history, i, NULL);
-            } else if (c[1]) {
-                take(doc, args, history, i, c + 1);
+            } else if (c[1] || k + 1 < argc) {
+                if (take_value(doc, args, history, i, c[1] ? c + 1 : argv[++k], err))
+                    return IMD_EUSAGE;
                 break;
-            } else if (k + 1 < argc) {
-                take(doc, args, history, i, argv[++k]);
             } else {
                 return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '-%c' needs a value %s",
                                    *c, doc->opts[i].arg);

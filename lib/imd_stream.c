@@ -273,14 +273,14 @@ imd_status imd_out_flush(imd_out *out, imd_err *err)
     return IMD_OK;
 }
 
-imd_status imd_writable(const char *path, const char *what, imd_err *err)
+static imd_status writable(const char *path, const char *what, int regular, imd_err *err)
 {
     struct stat st;
     if (stat(path, &st) == 0) {
         if (S_ISDIR(st.st_mode))
             return imd_err_set(err, IMD_EIO, path, 0, "%s cannot be written: it is a directory",
                                what);
-        if (!S_ISREG(st.st_mode))
+        if (!S_ISREG(st.st_mode) && regular)
             return imd_err_set(err, IMD_EIO, path, 0,
                                "%s cannot be written: it is not a regular file", what);
         if (access(path, W_OK) != 0)
@@ -304,6 +304,16 @@ imd_status imd_writable(const char *path, const char *what, imd_err *err)
                         strerror(errno));
     free(copy);
     return s;
+}
+
+imd_status imd_writable(const char *path, const char *what, imd_err *err)
+{
+    return writable(path, what, 1, err);
+}
+
+imd_status imd_writable_any(const char *path, const char *what, imd_err *err)
+{
+    return writable(path, what, 0, err);
 }
 
 /* ---- reading ---------------------------------------------------------------------------- */
@@ -416,7 +426,7 @@ static int add_comment(imd_in *in, const char *text, size_t n)
         size_t vlen = strlen(v);
         while (vlen && (v[vlen - 1] == ' ' || v[vlen - 1] == '\t'))
             vlen--;
-        imd_meta m = {dup_string(k, klen), dup_string(v, vlen)};
+        imd_meta m = {dup_string(k, klen), dup_string(v, vlen), in->line};
         if (!m.key || !m.value || push(&in->meta, &in->nmeta, &r->meta_cap, sizeof m, &m) != 0) {
             free(m.key);
             free(m.value);
@@ -786,6 +796,26 @@ imd_status imd_cell_double(const char *s, const char *file, long line, const cha
         return imd_err_set(err, IMD_EINPUT, file, line, "column '%s': '%s' %s", IMD_QUOTE(col),
                            IMD_QUOTE(s), imd_num_cause_text(why));
     *value = x;
+    return IMD_OK;
+}
+
+imd_status imd_in_meta_double(const imd_in *in, const char *key, double *value, long *line,
+                              imd_err *err)
+{
+    *value = NAN;
+    *line = 0;
+    for (size_t i = in->nmeta; i-- > 0;)
+        if (strcmp(in->meta[i].key, key) == 0) {
+            const char *s = in->meta[i].value;
+            double x;
+            imd_num_cause why = imd_num_read(s, &x);
+            if (why != IMD_NUM_OK)
+                return imd_err_set(err, IMD_EINPUT, in->name, in->meta[i].line, "#@ %s: '%s' %s",
+                                   key, IMD_QUOTE(s), imd_num_cause_text(why));
+            *value = x;
+            *line = in->meta[i].line;
+            return IMD_OK;
+        }
     return IMD_OK;
 }
 

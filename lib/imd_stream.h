@@ -84,6 +84,10 @@ imd_status imd_out_flush(imd_out *out, imd_err *err);
  * directory or not a regular file (/dev/full), or when it is missing and
  * its directory is missing or cannot be written. */
 imd_status imd_writable(const char *path, const char *what, imd_err *err);
+/* The same for a small file written at the end that may be a device or a pipe (kin's --ic
+ * /dev/stderr): refused when it is a directory, or missing with its directory missing or
+ * not writable. */
+imd_status imd_writable_any(const char *path, const char *what, imd_err *err);
 
 /* "%.15g" when that reads back as `value`, else "%.17g"; returns the length. */
 int imd_format_double(char *buf, size_t size, double value);
@@ -102,6 +106,7 @@ int imd_format_double(char *buf, size_t size, double value);
 typedef struct imd_meta {
     char *key;
     char *value;
+    long line; /* the line it is on */
 } imd_meta;
 
 typedef struct imd_in {
@@ -139,6 +144,11 @@ const char *imd_names_repeated(const char *const *names, size_t n, int *oom);
 int imd_in_col(const imd_in *in, const char *name);
 /* Value of the last "#@ key" line, or NULL. */
 const char *imd_in_meta(const imd_in *in, const char *key);
+/* The last "#@ key" line's value as a number: *line is its line (0, *value NAN, when there is
+ * none).  A value that is not exactly one finite number ("-8.114 m", "abc") is IMD_EINPUT
+ * naming that line. */
+imd_status imd_in_meta_double(const imd_in *in, const char *key, double *value, long *line,
+                              imd_err *err);
 
 /* A cell's text s, of column `col` on line `line` of `file`, as a number: the one
  * place where a cell is taken as numeric.  An empty cell is missing (*missing = 1,

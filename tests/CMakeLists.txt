@@ -47,6 +47,14 @@ imd_cli(decode_missing_file 4 --one-line --stderr "decode: tests/data/nonexisten
 imd_cli(decode_bad_layout 3 --one-line --stderr "decode: tests/data/bad-layout.ini:6: scan.rate_hz: 'ten' is not a positive rate" -- decode -l tests/data/bad-layout.ini tests/data/tiny.lst)
 imd_cli(decode_missing_layout 4 --one-line --stderr "cannot open layout" -- decode -l tests/data/nonexistent.ini tests/data/tiny.lst)
 imd_cli(decode_unknown_option 2 --one-line --stderr "decode: unknown option '--frobnicate'" -- decode --frobnicate)
+# an empty value names no file (it was "cannot open layout: No such file", exit 4), in the one
+# parser every tool shares (lib/imd_opt); --help=x was an unknown option
+imd_cli(opt_empty_long 2 --one-line --stderr "decode: option '--layout': the value FILE is empty" -- decode --layout= tests/data/tiny.lst)
+imd_cli(opt_empty_short 2 --one-line --stderr "decode: option '--layout': the value FILE is empty" -- sh -c "decode -l '' tests/data/tiny.lst")
+imd_cli(opt_empty_kin 2 --one-line --stderr "kin: option '--drop': the value FILE is empty" -- kin --drop= tests/golden/calib_demo.csv)
+imd_cli(opt_help_value 2 --one-line --stderr "decode: option '--help' takes no value" -- decode --help=x)
+# two options that contradict each other: the threshold of a filter turned off
+imd_cli(decode_fault_both 2 --one-line --stderr "--fault-threshold sets the fault filter that --no-fault-filter turns off" -- decode --no-fault-filter --fault-threshold 100 drops/demo/demo.lst)
 imd_cli(decode_bad_rate 2 --one-line --stderr "option '--rate': 'abc' is not a number" -- decode ${TINY} --rate=abc tests/data/tiny.lst)
 imd_cli(decode_bad_reserved 2 --one-line --stderr "option '--reserved'" -- decode ${TINY} --reserved 0x0000-0x0005 tests/data/tiny.lst)
 imd_cli(decode_value_missing 2 --one-line --stderr "option '--layout' needs a value" -- decode --layout)
@@ -257,6 +265,9 @@ imd_cli(ini_twice_synth 3 --one-line --stderr-re "s\\.ini:[0-9]+: \\[synth\\] se
 imd_cli(ini_dir_layout 4 --one-line --stderr "decode: tests/data: cannot read layout: Is a directory" -- decode -l tests/data drops/demo/demo.lst)
 imd_cli(ini_dir_set 4 --one-line --stderr "calib: tests/data: cannot read calibration set: Is a directory" -- calib --set tests/data tests/data/codes-edge.csv)
 imd_cli(ini_dir_drop 4 --one-line --stderr "kin: tests/data: cannot read drop configuration: Is a directory" -- kin --drop tests/data tests/golden/calib_demo.csv)
+# inih's other delimiter: "F1 : 1.11" was taken as the key F1 (Debian's libinih is built so)
+imd_cli(ini_colon_drop 3 --one-line --stderr-re "d\\.ini:[0-9]+: not a \\[section\\] or key = value line: a ':' before any '='" -- sh -c "sed 's/^F1 = 1.11 /F1 : 1.11 /' drops/demo/demo.ini > $IMD_WORK/d.ini && kin -q --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv")
+imd_cli(ini_colon_passwd 3 --one-line --stderr "synth: /etc/passwd:1: not a [section] or key = value line: a ':' before any '='" -- synth -c /etc/passwd -d drops/demo/demo.ini)
 imd_cli(ini_dir_synth 4 --one-line --stderr "synth: tests/data: cannot read synthetic drop configuration: Is a directory" -- synth -c tests/data -d drops/demo/demo.ini)
 imd_cli(ini_nul_model 3 --one-line --stderr-re "m\\.ini:[0-9]+: a NUL byte" -- sh -c "sed 's/^mass_kg = 100 /mass_kg = 1\\x0000 /' drops/models/baseline.ini > $IMD_WORK/m.ini && sim -q -m $IMD_WORK/m.ini")
 imd_cli(ini_dir_model 4 --one-line --stderr "sim: tests/data: cannot read model configuration: Is a directory" -- sim -q -m tests/data)
@@ -358,8 +369,18 @@ imd_cli(kin_short_record 3 --one-line --stderr "the record is 0.04 s long: kin's
 imd_cli(kin_step_longer 2 --one-line --stderr "the output step 50 s is longer than the record (40.7 s)" -- kin -q --drop drops/demo/demo.ini --step 50 tests/golden/calib_demo.csv)
 imd_cli(kin_rows_limit 3 --one-line --stderr "would be 2e+301 output rows: more than 1000000" -- sh -c "${KIN3}0${KROW}1e300${KROW}2e300${KROW}' | kin -q --drop drops/demo/demo.ini")
 imd_cli(kin_resolution 3 --one-line --stderr "times near 1e+17 s cannot be told apart by the output step 0.1 s" -- sh -c "${KIN3}1e17${KROW}100000000000000016${KROW}100000000000000032${KROW}' | kin -q --drop drops/demo/demo.ini")
-imd_cli(kin_ic_before 2 --one-line --stderr "the initial-conditions time -1 s lies before the output's start (0 s)" -- kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic --ic-time -1 tests/golden/calib_demo.csv)
-imd_cli(kin_ic_between 2 --one-line --stderr "the initial-conditions time 8.05 s is not an output time (0 s every 0.1 s)" -- kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic --ic-time 8.05 tests/golden/calib_demo.csv)
+imd_cli(kin_ic_before 2 --one-line --stderr "the initial-conditions time -1 s lies before the output's start (0 s)" -- sh -c "kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic --ic-time -1 tests/golden/calib_demo.csv")
+imd_cli(kin_ic_between 2 --one-line --stderr "the initial-conditions time 8.05 s is not an output time (0 s every 0.1 s)" -- sh -c "kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic --ic-time 8.05 tests/golden/calib_demo.csv")
+# --ic-time without --ic was taken and did nothing
+# a record of 2 samples was refused without the file's name
+imd_cli(kin_two_samples 3 --one-line --stderr "/r2.csv: 2 samples: kin needs 3 or more" -- sh -c "head -30 tests/golden/calib_demo.csv > $IMD_WORK/r2.csv && kin --drop drops/demo/demo.ini $IMD_WORK/r2.csv")
+imd_cli(kin_ic_time_alone 2 --one-line --stderr "kin: --ic-time sets the time of --ic FILE: give both" -- kin -q --drop drops/demo/demo.ini --ic-time 8 tests/golden/calib_demo.csv)
+# the files kin writes after its work are checked before it: the stream went out whole before
+# "cannot write" (with no cause), exit 4; a write that fails names its cause
+imd_cli(kin_ic_no_dir 4 --one-line --stdout-has "standard output: 0 bytes" --stderr "kin: tests/nonexistent/ic.ini: the initial conditions cannot be written: no directory tests/nonexistent" -- sh -c "kin -q --drop drops/demo/demo.ini --ic tests/nonexistent/ic.ini tests/golden/calib_demo.csv > $IMD_WORK/out\; s=$?\; echo standard output: $(wc -c < $IMD_WORK/out) bytes\; exit $s")
+foreach(tool kin kinfit)
+  imd_cli(${tool}_file_too_large 4 --one-line --stderr-re "^${tool}: /.*/f: write failed: File too large$" -- sh tests/cli/hostile_checks.sh too_large ${tool})
+endforeach()
 imd_cli(kin_help 0 --stdout-has "Usage: kin --drop FILE [OPTION]... [STREAM]" -- kin --help)
 
 # synth, and end to end on synthetic drops with known truth (tests/cli/e2e_checks.sh)
@@ -406,6 +427,8 @@ imd_cli(loop_reduced 0 --stdout-has "the loop closes within the reduction's erro
 imd_cli(loop_wrong_model 0 --stdout-has "a model that did not fly the drop fails the loop" -- ${LOOP} wrong_model)
 imd_cli(synth_demo_listing 0 --stdout demo.lst -- sh -c "synth -c drops/demo/synth.ini -d drops/demo/demo.ini --damage 1:0x0300:nonhex,2:0x0A00:cut 2>/dev/null")
 imd_cli(synth_needs_config 2 --one-line --stderr "--config FILE and --drop FILE are required" -- synth)
+# --truth FILE is checked before the listing goes out (it went out whole, then "cannot write")
+imd_cli(synth_truth_no_dir 4 --one-line --stdout-has "standard output: 0 bytes" --stderr "synth: tests/nonexistent/t.csv: the truth cannot be written: no directory tests/nonexistent" -- sh -c "synth -c drops/demo/synth.ini -d drops/demo/demo.ini --truth tests/nonexistent/t.csv > $IMD_WORK/out\; s=$?\; echo standard output: $(wc -c < $IMD_WORK/out) bytes\; exit $s")
 imd_cli(synth_no_operands 2 --one-line --stderr "no operands taken, 'out.lst' given" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini out.lst)
 imd_cli(synth_bad_config 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- synth -c tests/data/bad-layout.ini -d drops/demo/demo.ini)
 # fewer faults than asked are never silent: a line, and status 1; the listing written
@@ -469,11 +492,16 @@ imd_cli(kinfit_no_drop 2 --one-line --stderr "kinfit: --drop FILE is required" -
 imd_cli(kinfit_bad_free 2 --one-line --stderr "option '--free': 'dp' is not one of p q r ax ay az" -- kinfit --free ax,dp --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
 imd_cli(kinfit_bad_weight 2 --one-line --stderr "option '--weight': 'wind=1' is not NAME=VALUE with NAME one of pitot drift vcp" -- kinfit --weight wind=1 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
 imd_cli(kinfit_negative_weight 2 --one-line --stderr "option '--weight': 'vcp=-1': the value is out of range" -- kinfit --weight vcp=-1 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
-imd_cli(kinfit_bad_start 2 --one-line --stderr "option '--start': 'ax=0.1x' is not NAME=VALUE" -- kinfit --start ax=0.1x --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_bad_start 2 --one-line --stderr "option '--start': 'ax=0.1x': the value is not a number" -- kinfit --start ax=0.1x --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+# a value that is not finite was "not NAME=VALUE"; a name given twice (the last won) is refused
+imd_cli(kinfit_start_nan 2 --one-line --stderr "option '--start': 'ax=nan': the value is not a finite number" -- kinfit --start ax=nan --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_start_twice 2 --one-line --stderr "option '--start': 'ax' is given twice" -- kinfit --start ax=1,ax=2 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_weight_twice 2 --one-line --stderr "option '--weight': 'vcp' is given twice" -- kinfit --weight vcp=1,vcp=2 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_free_twice 2 --one-line --stderr "option '--free': 'ax' is named twice" -- kinfit -f ax,ax --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
 imd_cli(kinfit_window_order 2 --one-line --stderr "a window must end after it starts" -- kinfit --t0 20 --t1 10 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
 imd_cli(kinfit_bad_drop 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown key" -- kinfit --drop tests/data/bad-layout.ini tests/golden/calib_demo.csv)
 imd_cli(kinfit_missing_drop 4 --one-line --stderr "cannot open drop configuration" -- kinfit --drop tests/data/nonexistent.ini tests/golden/calib_demo.csv)
-imd_cli(kinfit_bias_unwritable 4 --one-line --stderr "tests/data/nonexistent/bias.ini: cannot write" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --bias tests/data/nonexistent/bias.ini --drop drops/demo/demo.ini > /dev/null")
+imd_cli(kinfit_bias_unwritable 4 --one-line --stderr "tests/data/nonexistent/bias.ini: the bias corrections cannot be written: no directory tests/data/nonexistent" -- sh -c "${KINFIT_IN} | kinfit -q --mc 0 --bias tests/data/nonexistent/bias.ini --drop drops/demo/demo.ini > /dev/null")
 imd_cli(kinfit_two_operands 2 --one-line --stderr "one stream at most, 2 given" -- kinfit a.csv b.csv)
 imd_cli(kinfit_help 0 --stdout-has "Usage: kinfit --drop FILE [OPTION]... [STREAM]" -- kinfit --help)
 imd_cli(kinfit_man 0 --stdout-has ".SH EXIT STATUS" -- kinfit --man)
@@ -584,6 +612,12 @@ endforeach()
 imd_cli(sim_ic_not_kins 3 --one-line --stderr "bad-layout.ini:2: [memory] ram: unknown section or key" -- sim -m drops/models/baseline.ini --ic tests/data/bad-layout.ini)
 imd_cli(sim_ic_empty 3 --one-line --stderr "no [initial_conditions] keys: not kin's --ic file" -- sim -m drops/models/baseline.ini --ic /dev/null)
 imd_cli(sim_ic_incomplete 3 --one-line --stderr "missing key [initial_conditions] w_m_s: not kin's --ic file" -- sh -c "sed -n '/^\\[initial_conditions\\]/,\$p' drops/models/baseline.ini | grep -v '^w_m_s' > $IMD_WORK/ic.ini && sim -m drops/models/baseline.ini --ic $IMD_WORK/ic.ini")
+# the table a model names, beside the model: a missing one is named as resolved, after the model's
+# file and line (it named only the path, relative to a folder the message did not say)
+imd_cli(sim_table_missing 4 --one-line --stderr-re "^sim: .*/m\\.ini:[0-9]+: \\[canopy\\] table: .*/m/\\.\\./\\.\\./calib/canopy/hh-1\\.0-flex\\.csv: cannot open: No such file or directory$" -- sh -c "mkdir $IMD_WORK/m && cp drops/demo/model.ini $IMD_WORK/m/m.ini && sim -q -m $IMD_WORK/m/m.ini")
+imd_cli(sim_set_table_missing 4 --one-line --stderr "sim: --set: [canopy] table: drops/models/nope.csv: cannot open" -- sim -q -m drops/models/baseline.ini --set canopy.table=nope.csv)
+# a key set twice in one --set: the last won silently
+imd_cli(sim_set_twice 2 --one-line --stderr "sim: option '--set': 'added_mass.K11' is set twice" -- sim -q -m drops/models/baseline.ini --set added_mass.K11=1,added_mass.K33=0.5,added_mass.K11=2)
 imd_cli(sim_ic_off_body 3 --one-line --stderr "off the body" -- sh -c "sed -n '/^\\[initial_conditions\\]/,\$p' drops/models/baseline.ini | sed 's/^point_z_m = 0 /point_z_m = 30 /' > $IMD_WORK/ic.ini && sim -m drops/models/baseline.ini --ic $IMD_WORK/ic.ini")
 # peaks
 imd_cli(peaks_sim 0 --stdout-has "#@ peaks.theta_deg.pairs 11" -- sh -c "sim -q -m drops/models/baseline.ini | peaks -q")
@@ -592,6 +626,10 @@ imd_cli(peaks_few 1 --stderr "fewer than four, no period or damping" -- sh -c "s
 imd_cli(peaks_no_column 3 --one-line --stderr "no column 'nope'" -- sh -c "sim -q -m drops/models/baseline.ini --until 1 | peaks -c nope")
 imd_cli(peaks_missing 3 --one-line --stderr ":6: column 'b_V' is missing at t = 0.2 s" -- sh -c "sed 's/^0.2,\\([^,]*\\),[^,]*,/0.2,\\1,,/' tests/data/tones.csv | peaks -c b_V")
 imd_cli(peaks_window 2 --one-line --stderr "--t1 must lie after --t0" -- peaks --t0 5 --t1 1 tests/data/tones.csv)
+# a signal named as one of the output's own columns: exit 3 with no file ("would name column
+# 't_s' twice"), a bad option value
+imd_cli(peaks_column_time 2 --one-line --stderr "peaks: option '--column': 't_s' is the time, not a signal" -- peaks -c t_s tests/data/tones.csv)
+imd_cli(peaks_column_output 2 --one-line --stderr "peaks: option '--column': 'period_s' is a column peaks writes, not a signal" -- peaks -c period_s tests/data/tones.csv)
 imd_cli(peaks_bad_about 2 --one-line --stderr "option '--about'" -- peaks --about middle tests/data/tones.csv)
 imd_cli(peaks_help 0 --stdout-has "Usage: peaks [OPTION]... [STREAM]" -- peaks --help)
 
@@ -609,6 +647,11 @@ imd_cli(compare_no_column 3 --one-line --stderr "no column 'u_P_m_s': not a stre
 imd_cli(compare_no_common 3 --one-line --stderr "no common time of two samples with" -- sh -c "${SIMB} --until 5 > $IMD_WORK/a && ${SIMB} --set initial_conditions.t_s=10 --until 15 > $IMD_WORK/b && compare $IMD_WORK/a $IMD_WORK/b")
 # kin writes its P (#@ kin.point_z_m): kin's rows of another point than sim's are refused
 imd_cli(compare_other_point 3 --one-line --stderr "its P lies -8.114 m from the IMU's origin" -- sh -c "sed 's/^reference_z_m = -8.114 /reference_z_m = 0 /' drops/demo/demo.ini > $IMD_WORK/d.ini && kin -q --drop drops/demo/demo.ini --ic $IMD_WORK/ic tests/golden/calib_demo.csv > /dev/null && kin -q --drop $IMD_WORK/d.ini tests/golden/calib_demo.csv > $IMD_WORK/k && sim -q -m drops/demo/model.ini --ic $IMD_WORK/ic > $IMD_WORK/s && compare -q $IMD_WORK/k $IMD_WORK/s")
+# the check of one P ran only where both streams said theirs, and read "-8.114 metres" and "abc"
+# as numbers (abc as 0)
+imd_cli(compare_no_point 3 --one-line --stderr "/b: no '#@ kin.point_z_m' or '#@ sim.point_z_m'" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && grep -v '^#@ sim.point_z_m ' $IMD_WORK/a > $IMD_WORK/b && compare -q $IMD_WORK/a $IMD_WORK/b")
+imd_cli(compare_point_junk 3 --one-line --stderr-re "/b:[0-9]+: #@ sim.point_z_m: '0 metres, or maybe not' is not a finite number$" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && sed 's/^#@ sim.point_z_m .*/#@ sim.point_z_m 0 metres, or maybe not/' $IMD_WORK/a > $IMD_WORK/b && compare -q $IMD_WORK/a $IMD_WORK/b")
+imd_cli(compare_point_word 3 --one-line --stderr-re "/a:[0-9]+: #@ sim.point_z_m: 'abc' is not a finite number$" -- sh -c "${SIMB} --until 2 | sed 's/^#@ sim.point_z_m .*/#@ sim.point_z_m abc/' > $IMD_WORK/a && compare -q $IMD_WORK/a $IMD_WORK/a")
 imd_cli(compare_missing_file 4 --one-line --stderr "cannot open" -- compare tests/data/nonexistent.csv tests/data/nonexistent.csv)
 imd_cli(compare_help 0 --stdout-has "Usage: compare [OPTION]... MEASURED SIMULATED" -- compare --help)
 # Exit status 4: a write that fails (standard output on /dev/full) names what failed, for every
@@ -629,7 +672,8 @@ set(FULL_kinfit "fftspec -q -m filter --lowpass dp_mmH2O=2.5 tests/golden/calib_
 foreach(what decode encode calib fftspec fftspec_filter fftspec_peaks fftspec_partitions kin kinfit synth sim peaks compare)
   imd_cli(full_${what} 4 --one-line --stderr "(standard output): write failed: No space left on device" -- sh -c "${FULL_${what}} > /dev/full")
 endforeach()
-imd_cli(full_kin_ic 4 --one-line --stderr "kin: /dev/full: write failed" -- sh -c "${FULL_kin} --ic /dev/full > /dev/null")
+imd_cli(full_kin_ic 4 --one-line --stderr "kin: /dev/full: write failed: No space left on device" -- sh -c "${FULL_kin} --ic /dev/full > /dev/null")
+imd_cli(full_kinfit_bias 4 --one-line --stderr "kinfit: /dev/full: write failed: No space left on device" -- sh -c "${FULL_kinfit} --bias /dev/full > /dev/null")
 imd_cli(full_synth_truth 4 --one-line --stderr "synth: /dev/full: write failed" -- synth -c drops/demo/synth.ini -d drops/demo/demo.ini -t /dev/full)
 foreach(tool IN LISTS IMD_TOOLS)
   foreach(flag help version man)
@@ -672,7 +716,8 @@ imd_cli(hostile_fftspec_bias_t0_past 2 --one-line --stderr "fftspec: option '--b
 imd_cli(hostile_fftspec_bias_reversed 2 --one-line --stderr "option '--bias-t1': 1 s lies before --bias-t0 (3 s)" -- fftspec -m filter --bias-add a_m=1 --bias-t0 3 --bias-t1 1 ${TONES})
 imd_cli(hostile_fftspec_t0_past 2 --one-line --stderr "option '--t0': 100 s lies after the record's end" -- fftspec --t0 100 ${TONES})
 imd_cli(hostile_fftspec_partition_step 2 --one-line --stderr "option '--partition': a step of 0.01 s is less than a sample" -- fftspec -m partitions --partition 3.2:0.01 ${TONES})
-imd_cli(hostile_fftspec_columns_empty 2 --one-line --stderr "option '--columns' names none" -- fftspec --columns= ${TONES})
+imd_cli(hostile_fftspec_columns_empty 2 --one-line --stderr "option '--columns': the value LIST is empty" -- fftspec --columns= ${TONES})
+imd_cli(hostile_fftspec_quantities_twice 2 --one-line --stderr "option '--quantities': 'A' is named twice" -- fftspec --quantities A,A ${TONES})
 imd_cli(hostile_fftspec_columns_time 2 --one-line --stderr "option '--columns': 't_s' is the time, not a signal" -- fftspec -c t_s ${TONES})
 imd_cli(hostile_fftspec_columns_twice 2 --one-line --stderr "option '--columns': 'a_m' is named twice" -- fftspec -c a_m,a_m ${TONES})
 imd_cli(hostile_fftspec_lowpass_negative 2 --one-line --stderr "option '--lowpass': the cut-off of 'a_m' is -1 Hz: it must be above 0" -- fftspec -m filter --lowpass a_m=-1 ${TONES})
@@ -688,6 +733,14 @@ imd_cli(hostile_fftspec_wisdom_no_dir 4 --one-line --stderr "FFTW wisdom cannot 
 imd_cli(hostile_fftspec_wisdom_dev_full 4 --one-line --stderr "fftspec: /dev/full: FFTW wisdom cannot be written: it is not a regular file" -- fftspec --wisdom /dev/full ${TONES})
 imd_cli(hostile_fftspec_not_wisdom 3 --stdout-has "my notes" --one-line --stderr "not FFTW wisdom: left as it is" -- ${HOSTILE} not_wisdom)
 imd_cli(hostile_fftspec_plot_missing_dir 4 --stdout-has "standard output: 0 bytes" --one-line --stderr "the picture cannot be written: no directory" -- ${HOSTILE} plot_missing_dir)
+# the tools that draw PREFIX.*.svg check them as fftspec does: they wrote the whole stream, then
+# blamed gnuplot ("is gnuplot-nox installed?") for a missing folder
+foreach(tool kin kinfit sim compare)
+  imd_cli(hostile_${tool}_plot_missing_dir 4 --stdout-has "standard output: 0 bytes" --one-line --stderr-re "${tool}: .*/no/such/dir/x\\.[a-z]+\\.svg: the picture cannot be written: no directory" -- ${HOSTILE} plot_missing_dir ${tool})
+endforeach()
+# gnuplot that fails says how, and one that is not there says so (it was one message for both)
+imd_cli(hostile_plot_gnuplot_fails 4 --one-line --stderr-re "^kin: .*/p: gnuplot failed \\(exit status 3\\)$" -- ${HOSTILE} gnuplot fails)
+imd_cli(hostile_plot_gnuplot_missing 4 --one-line --stderr-re "^kin: .*/p: cannot run gnuplot \\(Debian: gnuplot-nox\\)$" -- ${HOSTILE} gnuplot missing)
 # encode: a title that decodes as data, damage that matches no line
 imd_cli(hostile_encode_title_data 2 --one-line --stderr "encode: option '--title': '0010 00 00 00' reads as a data line" -- encode ${TINY} --title "0010 00 00 00" tests/golden/decode_tiny.csv)
 imd_cli(hostile_encode_title_prompt 2 --one-line --stderr "reads as the monitor's prompt" -- encode ${TINY} --title ">D 0010 003F" tests/golden/decode_tiny.csv)

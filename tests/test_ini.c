@@ -80,6 +80,10 @@ static void test_good(void)
     g = (got){0};
     CHECK_INT(PARSE("[a]\nx = 1\n    y = 2\n", &g, &err), IMD_OK);
     CHECK_STR(g.last, "a/y=2");
+    /* a ':' after the '=' is the value's */
+    g = (got){0};
+    CHECK_INT(PARSE("[a]\nx = c:/d ; a: b\n", &g, &err), IMD_OK);
+    CHECK_STR(g.last, "a/x=c:/d");
     g = (got){0};
     CHECK_INT(PARSE("[a]\nx = 1\n    more\n", &g, &err), IMD_EINPUT);
     CHECK_INT(err.line, 3);
@@ -94,6 +98,10 @@ static void test_refused(void)
     REFUSED("[a]\nx = 1\nx = 2\n", 3, "[a] x: given twice");
     REFUSED("[a]\nx = 1\n[b]\n[a]\nx = 2\n", 5, "[a] x: given twice");
     REFUSED("[a]\nx = 1\nnot ini\n", 3, "not a [section] or key = value line");
+    /* inih's ':' delimiter (Debian's is built with it): "x : 1" was the key x */
+    REFUSED("[a]\nx = 1\ny : 2\n", 3, "not a [section] or key = value line: a ':' before any '='");
+    REFUSED("[a]\nroot:x:0:0::/root:/bin/sh\n", 2, "a ':' before any '='");
+    REFUSED("[a]\nk:v = 1\n", 2, "a ':' before any '='");
     /* the first fault is named: a bad line before a refused key, or before a NUL */
     got g1 = {.fail_at = 2};
     imd_err e1;

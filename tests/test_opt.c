@@ -65,6 +65,18 @@ static void test_parse(void)
     CHECK_STR(err.msg, "option '--rate' needs a value HZ");
     CHECK_INT(parse(&a, &err, 2, "--quiet=1"), IMD_EUSAGE);
     CHECK_INT(parse(&a, &err, 2, "--lay"), IMD_EUSAGE); /* no abbreviations */
+    /* an empty value, however given, is no value ("" named no file: "cannot open") */
+    CHECK_INT(parse(&a, &err, 2, "--layout="), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--layout': the value FILE is empty");
+    CHECK_INT(parse(&a, &err, 3, "--rate", ""), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--rate': the value HZ is empty");
+    CHECK_INT(parse(&a, &err, 3, "-l", ""), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--layout': the value FILE is empty");
+    CHECK_INT(parse(&a, &err, 3, "-ql", ""), IMD_EUSAGE);
+    CHECK_INT(parse(&a, &err, 2, "--help=x"), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--help' takes no value");
+    CHECK_INT(parse(&a, &err, 2, "--man="), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--man' takes no value");
     imd_args_free(&a);
 }
 

@@ -127,6 +127,17 @@ static void test_read(void)
     CHECK_STR(imd_in_meta(&in, "rate_hz"), "20"); /* the later line wins */
     CHECK_STR(imd_in_meta(&in, "channels"), "p q");
     CHECK(imd_in_meta(&in, "nothing") == NULL);
+    /* a metadata number: the later line's, with its line; "p q" is not one, and names line 3 */
+    double z;
+    long zline;
+    CHECK_INT(imd_in_meta_double(&in, "rate_hz", &z, &zline, &err), IMD_OK);
+    CHECK(z == 20 && zline == 4);
+    CHECK_INT(imd_in_meta_double(&in, "nothing", &z, &zline, &err), IMD_OK);
+    CHECK(zline == 0 && isnan(z));
+    CHECK_INT(imd_in_meta_double(&in, "channels", &z, &zline, &err), IMD_EINPUT);
+    CHECK_INT(err.line, 3);
+    CHECK_STR(err.msg, "#@ channels: 'p q' is not a finite number");
+    memset(&err, 0, sizeof err);
     CHECK_INT(in.ncols, 3);
     CHECK_STR(in.cols[0], "t_s");
     CHECK_INT(imd_in_col(&in, "flags"), 2);

@@ -64,6 +64,29 @@ static imd_status load(imd_table *t, imd_track *tr, const char *path, imd_err *e
     return imd_track_from_table(tr, t, err);
 }
 
+/* The point P a stream of kin's or sim's is of, from the IMU's virtual origin: a stream that
+ * does not say, or says it in other than a number, is refused (the comparison is at one P). */
+static const char *const point_key[2] = {"kin.point_z_m", "sim.point_z_m"};
+
+static imd_status stream_point(const imd_in *in, double *z, imd_err *err)
+{
+    long line = 0;
+    for (int k = 0; k < 2 && !line; k++)
+        if (imd_in_meta_double(in, point_key[k], z, &line, err))
+            return err->status;
+    if (!line)
+        return imd_err_set(err, IMD_EINPUT, in->name, 0,
+                           "no '#@ kin.point_z_m' or '#@ sim.point_z_m': the point P its motion "
+                           "is of is not known");
+    return IMD_OK;
+}
+
+static const char *point_text(const imd_in *in)
+{
+    const char *v = imd_in_meta(in, point_key[0]);
+    return v ? v : imd_in_meta(in, point_key[1]);
+}
+
 static void meta_number(imd_out *out, const char *key, const char *fmt_key, double value)
 {
     char v[32], name[96];
@@ -176,10 +199,9 @@ static imd_status plot(const char *data, const char *prefix, const imd_compariso
     static const char *const what[2][2] = {
         {"angle (deg)", "Euler angles and attitude, measured and simulated"},
         {"speed (m/s)", "Velocity of P in body axes and airspeed at the cp"}};
-    static const char *const file[2] = {".angles.svg", ".speeds.svg"};
     for (int f = 0; f < 2; f++) {
         fputs("set output ", gp);
-        imd_gnuplot_string(gp, prefix, file[f]);
+        imd_gnuplot_string(gp, prefix, imd_plot_kinematics_files[f]); /* the same three */
         fprintf(gp, "\nset ylabel '%s'\nset title \"%s\"\nplot ", what[f][0], what[f][1]);
         int first = 1;
         for (int i = 0; i < 4; i++) {
@@ -201,7 +223,7 @@ static imd_status plot(const char *data, const char *prefix, const imd_compariso
         fprintf(gp, "\n");
     }
     fputs("set output ", gp);
-    imd_gnuplot_string(gp, prefix, ".trajectory.svg");
+    imd_gnuplot_string(gp, prefix, imd_plot_kinematics_files[2]);
     fputs("\nset multiplot layout 1,2 title "
           "\"Trajectory of P: measured (solid) and simulated (dashed)\"\n"
           "set xlabel 'X (m)'\nset ylabel 'Y (m)'\nset title 'plan'\nset size ratio -1\nplot ",
@@ -242,20 +264,20 @@ int main(int argc, char **argv)
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--t1 must lie after --t0");
         goto fail;
     }
+    if (imd_tool_plot_check(&doc, &args, imd_plot_kinematics_files, &err))
+        goto fail;
     for (int w = 0; w < 2; w++)
         if (load(&table[w], &track[w], args.operand[w], &err))
             goto fail;
     /* P must be one point: kin's reference point, sim's start (both from the IMU's origin) */
-    const char *point[2];
-    for (int w = 0; w < 2; w++) {
-        point[w] = imd_in_meta(&table[w].in, "kin.point_z_m");
-        if (!point[w])
-            point[w] = imd_in_meta(&table[w].in, "sim.point_z_m");
-    }
-    if (point[0] && point[1] && strtod(point[0], NULL) != strtod(point[1], NULL)) {
+    double point[2];
+    for (int w = 0; w < 2; w++)
+        if (stream_point(&table[w].in, &point[w], &err))
+            goto fail;
+    if (point[0] != point[1]) {
         imd_err_set(&err, IMD_EINPUT, table[1].in.name, 0,
-                    "its P lies %s m from the IMU's origin, %s's %s m: not one point", point[1],
-                    table[0].in.name, point[0]);
+                    "its P lies %s m from the IMU's origin, %s's %s m: not one point",
+                    point_text(&table[1].in), table[0].in.name, point_text(&table[0].in));
         goto fail;
     }
     const imd_track *tr[2] = {&track[0], &track[1]};

@@ -94,6 +94,10 @@ static void print_summary(const imd_decode *dec, const char *name)
 
 static imd_status apply_overrides(imd_layout *L, const imd_args *args, imd_err *err)
 {
+    if (imd_arg_given(&doc, args, "no-fault-filter") && imd_arg_given(&doc, args, "fault-threshold"))
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                           "--fault-threshold sets the fault filter that --no-fault-filter "
+                           "turns off: give one");
     imd_status s = imd_arg_double(&doc, args, "rate", 1e-6, 1e9, &L->rate_hz, err);
     long threshold = L->fault_threshold;
     if (!s)

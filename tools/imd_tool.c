@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gsl/gsl_errno.h>
@@ -137,6 +138,26 @@ int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err)
     return imd_exit_code(err->status);
 }
 
+FILE *imd_tool_file_open(const char *path, imd_err *err)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        imd_err_set(err, IMD_EIO, path, 0, "cannot write: %s", strerror(errno));
+    return fp;
+}
+
+imd_status imd_tool_file_close(FILE *fp, const char *path, imd_err *err)
+{
+    errno = 0;
+    int failed = fflush(fp) != 0 || ferror(fp), cause = errno;
+    if (fclose(fp) != 0 && !failed)
+        failed = 1, cause = errno;
+    if (failed)
+        return imd_err_set(err, IMD_EIO, path, 0, "write failed: %s",
+                           cause ? strerror(cause) : "error");
+    return IMD_OK;
+}
+
 FILE *imd_gnuplot_open(imd_err *err)
 {
     /* gnuplot writes a picture to its standard output when it cannot open the
@@ -153,9 +174,40 @@ FILE *imd_gnuplot_open(imd_err *err)
 
 imd_status imd_gnuplot_close(FILE *gp, const char *target, imd_err *err)
 {
-    if (pclose(gp) != 0)
-        return imd_err_set(err, IMD_EIO, target, 0, "gnuplot failed (is gnuplot-nox installed?)");
+    int status = pclose(gp);
+    if (status == -1)
+        return imd_err_set(err, IMD_EIO, target, 0, "gnuplot: %s", strerror(errno));
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127) /* the shell found no gnuplot */
+        return imd_err_set(err, IMD_EIO, target, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
+    if (WIFEXITED(status) && WEXITSTATUS(status) != 0)
+        return imd_err_set(err, IMD_EIO, target, 0, "gnuplot failed (exit status %d)",
+                           WEXITSTATUS(status));
+    if (WIFSIGNALED(status))
+        return imd_err_set(err, IMD_EIO, target, 0, "gnuplot failed (signal %d)",
+                           WTERMSIG(status));
     return IMD_OK;
+}
+
+const char *const imd_plot_kinematics_files[] = {".angles.svg", ".speeds.svg", ".trajectory.svg",
+                                                 NULL};
+
+imd_status imd_tool_plot_check(const imd_tool_doc *doc, const imd_args *args,
+                               const char *const *suffixes, imd_err *err)
+{
+    if (!imd_arg_given(doc, args, "plot"))
+        return IMD_OK;
+    const char *prefix = imd_arg_str(doc, args, "plot");
+    imd_status s = IMD_OK;
+    for (int i = 0; !s && suffixes[i]; i++) {
+        size_t n = strlen(prefix) + strlen(suffixes[i]) + 1;
+        char *path = malloc(n);
+        if (!path)
+            return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        snprintf(path, n, "%s%s", prefix, suffixes[i]);
+        s = imd_writable(path, "the picture", err);
+        free(path);
+    }
+    return s;
 }
 
 imd_status imd_tmp_stream_open(char *path, FILE **fp, imd_out *out, imd_err *err)
@@ -192,16 +244,16 @@ imd_status imd_plot_kinematics(const char *data, const char *prefix, const char 
     FILE *gp = imd_gnuplot_open(err);
     if (!gp)
         return err->status;
-    static const struct { const char *file, *ylabel, *what, *col[4]; } fig[2] = {
-        {".angles.svg", "angle (deg)", "Euler angles and attitude: ",
+    static const struct { const char *ylabel, *what, *col[4]; } fig[2] = {
+        {"angle (deg)", "Euler angles and attitude: ",
          {"phi_deg", "theta_deg", "psi_deg", "attitude_deg"}},
-        {".speeds.svg", "speed (m/s)", "Velocity of P in body axes and airspeed at the canopy cp: ",
+        {"speed (m/s)", "Velocity of P in body axes and airspeed at the canopy cp: ",
          {"u_P_m_s", "v_P_m_s", "w_P_m_s", "V_cp_m_s"}}};
     fprintf(gp, "set terminal svg size 1000,640 dynamic\nset key autotitle columnhead noenhanced\n"
                 "set grid\nset xlabel 'time t (s)'\n");
     for (int f = 0; f < 2; f++) {
         fputs("set output ", gp);
-        imd_gnuplot_string(gp, prefix, fig[f].file);
+        imd_gnuplot_string(gp, prefix, imd_plot_kinematics_files[f]);
         fprintf(gp, "\nset ylabel '%s'\nset title ", fig[f].ylabel);
         imd_gnuplot_string(gp, fig[f].what, title);
         fputs(" noenhanced\nplot ", gp);
@@ -211,7 +263,7 @@ imd_status imd_plot_kinematics(const char *data, const char *prefix, const char 
         fputc('\n', gp);
     }
     fputs("set output ", gp);
-    imd_gnuplot_string(gp, prefix, ".trajectory.svg");
+    imd_gnuplot_string(gp, prefix, imd_plot_kinematics_files[2]);
     fputs("\nset xlabel 'X (m)'\nset ylabel 'Y (m)'\nset zlabel 'height, -Z (m)' rotate\n"
           "set view 60, 30\nset xyplane relative 0\nset title ", gp);
     imd_gnuplot_string(gp, "Trajectory of P in inertial axes: ", title);

@@ -44,6 +44,12 @@ char *imd_tool_path(const imd_tool_doc *doc, const imd_args *args, const char *n
 /* Print "tool: FILE:LINE: cause" and return the exit code of err->status. */
 int imd_tool_fail(const imd_tool_doc *doc, const imd_err *err);
 
+/* A small file a tool writes after its work (kin's --ic, kinfit's --bias): opened, IMD_EIO
+ * "cannot write: CAUSE" when it cannot be; closed, IMD_EIO "write failed: CAUSE" when any of
+ * it could not be written.  Check the path with imd_writable before the work. */
+FILE *imd_tool_file_open(const char *path, imd_err *err);
+imd_status imd_tool_file_close(FILE *fp, const char *path, imd_err *err);
+
 /* gnuplot on a pipe, already told how an imudrop stream reads (commas, '#'
  * lines are comments); NULL with err set when it cannot be run. */
 FILE *imd_gnuplot_open(imd_err *err);
@@ -55,6 +61,14 @@ void imd_gnuplot_string(FILE *gp, const char *a, const char *b);
  * into PREFIX.angles.svg, PREFIX.speeds.svg, PREFIX.trajectory.svg. */
 imd_status imd_plot_kinematics(const char *data, const char *prefix, const char *title,
                                imd_err *err);
+/* The files imd_plot_kinematics draws after PREFIX, NULL-ended. */
+extern const char *const imd_plot_kinematics_files[];
+/* The pictures --plot PREFIX will draw, PREFIX followed by each of `suffixes` (NULL-ended),
+ * checked before any input is read as imd_writable checks a file (a missing folder, a
+ * directory): IMD_EIO naming the first that cannot be written, before anything goes to
+ * standard output.  IMD_OK when --plot is not given. */
+imd_status imd_tool_plot_check(const imd_tool_doc *doc, const imd_args *args,
+                               const char *const *suffixes, imd_err *err);
 /* Close the pipe; IMD_EIO naming `target` (the picture) when gnuplot failed. */
 imd_status imd_gnuplot_close(FILE *gp, const char *target, imd_err *err);
 

@@ -86,9 +86,9 @@ static int write_one(const imd_kin_state *s, imd_out *out)
 static int write_ic(const char *path, const imd_kin_state *s, const imd_kin_config *c,
                     const char *source, imd_err *err)
 {
-    FILE *fp = fopen(path, "w");
+    FILE *fp = imd_tool_file_open(path, err);
     if (!fp)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot write");
+        return IMD_EIO;
     const double d = 180 / M_PI;
     char v[32];
     fprintf(fp, "; imudrop initial conditions for the simulator (docs/kin.md), from kin %s\n"
@@ -114,9 +114,7 @@ static int write_ic(const char *path, const imd_kin_state *s, const imd_kin_conf
     KEY("Y_m", s->Y);
     KEY("Z_m", s->Z);
 #undef KEY
-    if (fclose(fp) != 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "write failed");
-    return IMD_OK;
+    return imd_tool_file_close(fp, path, err);
 }
 
 int main(int argc, char **argv)
@@ -149,6 +147,15 @@ int main(int argc, char **argv)
     if (imd_arg_choice(&doc, &args, "integrator", IMD_KIN_INTEGRATORS, &integrator, &err))
         goto fail;
     cfg.integrator = (imd_kin_integrator)integrator;
+    /* the files written after the work, checked before it: nothing goes out, then fails */
+    const char *ic = imd_arg_str(&doc, &args, "ic");
+    if (!ic && imd_arg_given(&doc, &args, "ic-time")) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--ic-time sets the time of --ic FILE: give both");
+        goto fail;
+    }
+    if ((ic && imd_writable_any(ic, "the initial conditions", &err)) ||
+        imd_tool_plot_check(&doc, &args, imd_plot_kinematics_files, &err))
+        goto fail;
     int no_bias = imd_arg_given(&doc, &args, "no-bias");
     if (no_bias)
         memset(cfg.bias, 0, sizeof cfg.bias);

@@ -94,6 +94,9 @@ static imd_status parse_free(const char *list, imd_fit_config *f, imd_err *err)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--free': '%.*s' is not one of p q r ax ay az", (int)len,
                                s);
+        if (f->free[k])
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--free': '%.*s' is named twice",
+                               (int)len, s);
         f->free[k] = 1;
         s += len;
         if (!*s)
@@ -108,16 +111,25 @@ static imd_status parse_pairs(const char *option, const char *list, const char *
                               int (*lookup)(const char *, size_t), assign_fn fn, void *user,
                               imd_err *err)
 {
+    unsigned given = 0; /* by index: a name given twice is refused, not the last one taken */
     for (const char *s = list;; s++) {
         size_t len = strcspn(s, ","), name = strcspn(s, "=,");
         char *end;
         int index = name < len ? lookup(s, name) : -1;
-        errno = 0;
-        double v = index >= 0 ? strtod(s + name + 1, &end) : 0;
-        if (index < 0 || end == s + name + 1 || end != s + len || errno || !isfinite(v))
+        if (index < 0)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--%s': '%.*s' is not NAME=VALUE with NAME one of %s",
                                option, (int)len, s, names);
+        if (given & 1u << index)
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%.*s' is given twice",
+                               option, (int)name, s);
+        given |= 1u << index;
+        errno = 0;
+        double v = strtod(s + name + 1, &end);
+        if (end == s + name + 1 || end != s + len || errno || !isfinite(v))
+            return imd_err_set(err, IMD_EUSAGE, NULL, 0,
+                               "option '--%s': '%.*s': the value is not a %snumber", option,
+                               (int)len, s, end == s + len ? "finite " : "");
         imd_status st = fn(index, v, user);
         if (st)
             return imd_err_set(err, st, NULL, 0, "option '--%s': '%.*s': the value is out of "
@@ -217,9 +229,9 @@ static void number(char *buf, size_t size, double v)
 static imd_status write_bias(const char *path, const imd_fit_result *r, const imd_kin_config *c,
                              const char *source, const char *flag, imd_err *err)
 {
-    FILE *fp = fopen(path, "w");
+    FILE *fp = imd_tool_file_open(path, err);
     if (!fp)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot write: %s", strerror(errno));
+        return IMD_EIO;
     fprintf(fp, "; kinfit %s: bias corrections of %s fitted to %s (docs/kinfit.md)\n",
             IMD_VERSION, c->name[0] ? c->name : "-", source);
     for (int j = 0; j < r->npar; j++)
@@ -253,9 +265,7 @@ static imd_status write_bias(const char *path, const imd_fit_result *r, const im
         fprintf(fp, "%s = %s%s\n", imd_kin_channel[k], s,
                 fitted ? "" : " ; as in the drop configuration");
     }
-    if (fclose(fp) != 0)
-        return imd_err_set(err, IMD_EIO, path, 0, "write failed");
-    return IMD_OK;
+    return imd_tool_file_close(fp, path, err);
 }
 
 int main(int argc, char **argv)
@@ -312,6 +322,12 @@ int main(int argc, char **argv)
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "a window must end after it starts");
         goto fail;
     }
+    /* the files written after the fit, checked before it */
+    static const char *const fit_files[] = {".fit.svg", NULL};
+    const char *bias = imd_arg_str(&doc, &args, "bias");
+    if ((bias && imd_writable_any(bias, "the bias corrections", &err)) ||
+        imd_tool_plot_check(&doc, &args, fit_files, &err))
+        goto fail;
     /* kin's input columns, every sample required, the record cut at touchdown (as kin) */
     if (imd_table_read(&table, args.noperands ? args.operand[0] : NULL, &err) ||
         imd_kin_signals_load(&sig, &table, &cfg, &rate, &err))

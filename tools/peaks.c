@@ -87,6 +87,13 @@ int main(int argc, char **argv)
         imd_err_set(&err, IMD_EUSAGE, NULL, 0, "--t1 must lie after --t0");
         goto fail;
     }
+    /* the signal is a column of the output beside these: it cannot be one of them */
+    if (imd_word_index("t_s period_s frequency_Hz damping_ratio", col, strlen(col)) >= 0) {
+        imd_err_set(&err, IMD_EUSAGE, NULL, 0,
+                    "option '--column': '%s' is %s, not a signal", col,
+                    strcmp(col, "t_s") == 0 ? "the time" : "a column peaks writes");
+        goto fail;
+    }
     if (imd_table_read(&table, args.noperands ? args.operand[0] : NULL, &err))
         goto fail;
     int ct = imd_in_col(&table.in, "t_s"), cx = imd_in_col(&table.in, col);

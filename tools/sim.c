@@ -109,6 +109,20 @@ static int take_row(const imd_kin_state *s, const double *y, void *user)
 }
 
 /* --set's comma-separated assignments, one by one */
+/* Whether the key of the assignment at list + off was set before it in the list: the last
+ * would win, silently. */
+static int set_before(const char *list, size_t off)
+{
+    size_t k = strcspn(list + off, "=,");
+    for (const char *p = list; p < list + off;) {
+        size_t len = strcspn(p, ",");
+        if (strcspn(p, "=,") == k && strncmp(p, list + off, k) == 0)
+            return 1;
+        p += len + (p[len] == ',');
+    }
+    return 0;
+}
+
 static imd_status apply_sets(imd_model *m, const char *list, imd_err *err)
 {
     size_t n = strlen(list);
@@ -119,7 +133,10 @@ static imd_status apply_sets(imd_model *m, const char *list, imd_err *err)
     imd_status s = IMD_OK;
     for (char *save = NULL, *a = strtok_r(copy, ",", &save); a && !s;
          a = strtok_r(NULL, ",", &save))
-        s = imd_model_set(m, a, err);
+        s = set_before(list, (size_t)(a - copy))
+                ? imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--set': '%.*s' is set twice",
+                              (int)strcspn(a, "="), a)
+                : imd_model_set(m, a, err);
     free(copy);
     return s;
 }
@@ -201,7 +218,8 @@ int main(int argc, char **argv)
         goto fail;
     }
 
-    if (imd_out_init(&out, stdout, NULL, &err))
+    if (imd_tool_plot_check(&doc, &args, imd_plot_kinematics_files, &err) ||
+        imd_out_init(&out, stdout, NULL, &err))
         goto fail;
     char summary[160];
     snprintf(summary, sizeof summary, "the model flown from %s", ic_path ? "kin's initial conditions" : "the model's initial conditions");

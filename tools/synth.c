@@ -54,9 +54,9 @@ static const imd_tool_doc doc = {
 static imd_status write_truth(const char *path, const imd_synth_config *c, const imd_layout *L,
                               const imd_synth_truth *tr, const char *history, imd_err *err)
 {
-    FILE *fp = fopen(path, "w");
+    FILE *fp = imd_tool_file_open(path, err);
     if (!fp)
-        return imd_err_set(err, IMD_EIO, path, 0, "cannot write");
+        return IMD_EIO;
     imd_out out;
     imd_status s = imd_out_init(&out, fp, path, err);
     if (s) {
@@ -140,7 +140,9 @@ int main(int argc, char **argv)
         imd_arg_choice(&doc, &args, "eol", imd_eol_words, &eol, &err) ||
         imd_arg_choice(&doc, &args, "parity", imd_parity_words, &parity, &err) ||
         (imd_arg_given(&doc, &args, "damage") &&
-         imd_damage_parse(imd_arg_str(&doc, &args, "damage"), damage, 64, &style.ndamage, &err)))
+         imd_damage_parse(imd_arg_str(&doc, &args, "damage"), damage, 64, &style.ndamage, &err)) ||
+        (imd_arg_given(&doc, &args, "truth") &&
+         imd_writable_any(imd_arg_str(&doc, &args, "truth"), "the truth", &err)))
         goto fail;
     if (imd_synth_config_read(&cfg, imd_arg_str(&doc, &args, "config"), &err) ||
         imd_kin_config_read(&drop, imd_arg_str(&doc, &args, "drop"), &err) ||

@@ -54,9 +54,42 @@ plot_injection) # a file name and a prefix that close gnuplot's quotes and call 
   n=$(ls | grep -c "^x'; system 'touch pwned'; '.*svg$")
   [ "$n" = 11 ] && echo "11 pictures, no command run" || echo "$n pictures" ;;
 plot_missing_dir) # refused before any input is read; gnuplot's error and SVG went into the stream
-  fftspec --plot "$IMD_WORK/no/such/dir/x.svg" tests/data/tones.csv > "$IMD_WORK/out"
+  # (fftspec), or the whole stream went out first and gnuplot was blamed (kin kinfit sim compare)
+  x=$IMD_WORK/no/such/dir/x
+  case ${2:-fftspec} in
+    fftspec) fftspec --plot "$x.svg" tests/data/tones.csv ;;
+    kin) kin -q --drop drops/demo/demo.ini --plot "$x" tests/golden/calib_demo.csv ;;
+    kinfit) kinfit -q --mc 0 --drop drops/demo/demo.ini --plot "$x" tests/golden/calib_demo.csv ;;
+    sim) sim -q -m drops/models/baseline.ini --until 2 --plot "$x" ;;
+    compare) sim -q -m drops/models/baseline.ini --until 2 > "$IMD_WORK/a" &&
+      compare -q --plot "$x" "$IMD_WORK/a" "$IMD_WORK/a" ;;
+  esac > "$IMD_WORK/out"
   status=$?
   echo "standard output: $(wc -c < "$IMD_WORK/out") bytes"
+  exit $status ;;
+gnuplot) # a gnuplot that fails ($2 = fails), or none on the PATH ($2 = missing)
+  mkdir "$IMD_WORK/bin" || exit 2
+  if [ "$2" = fails ]; then
+    printf '#!/bin/sh\ncat > /dev/null\nexit 3\n' > "$IMD_WORK/bin/gnuplot"
+    chmod +x "$IMD_WORK/bin/gnuplot"
+  fi
+  kin="kin -q --drop drops/demo/demo.ini --plot $IMD_WORK/p tests/golden/calib_demo.csv"
+  # shellcheck disable=SC2086 # the command's words
+  if [ "$2" = fails ]; then
+    PATH=$IMD_WORK/bin:$PATH $kin > /dev/null
+  else # the tool itself by its path: no PATH is left to find it (or valgrind) by
+    PATH=$IMD_WORK/bin "$IMD_TOOLS_DIR"/$kin > /dev/null
+  fi ;;
+too_large) # a small file that cannot be written whole names the cause (it was "write failed"
+  # alone, or "cannot write"): at most 0 bytes a file (ulimit -f), the messages through a pipe,
+  # which the limit does not touch
+  case $2 in
+    kin) set -- kin -q --drop drops/demo/demo.ini --ic "$IMD_WORK/f" tests/golden/calib_demo.csv ;;
+    kinfit) set -- kinfit -q --mc 0 --drop drops/demo/demo.ini --bias "$IMD_WORK/f" tests/golden/calib_demo.csv ;;
+  esac
+  msg=$( (trap '' XFSZ; ulimit -f 0; exec "$@") 2>&1 >/dev/null)
+  status=$?
+  echo "$msg" >&2
   exit $status ;;
 not_wisdom) # a file that is not FFTW wisdom is refused and left as it was (it was overwritten)
   echo "my notes" > "$IMD_WORK/w"
