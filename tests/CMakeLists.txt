@@ -650,8 +650,8 @@ imd_cli(compare_other_point 3 --one-line --stderr "its P lies -8.114 m from the 
 # the check of one P ran only where both streams said theirs, and read "-8.114 metres" and "abc"
 # as numbers (abc as 0)
 imd_cli(compare_no_point 3 --one-line --stderr "/b: no '#@ kin.point_z_m' or '#@ sim.point_z_m'" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && grep -v '^#@ sim.point_z_m ' $IMD_WORK/a > $IMD_WORK/b && compare -q $IMD_WORK/a $IMD_WORK/b")
-imd_cli(compare_point_junk 3 --one-line --stderr-re "/b:[0-9]+: #@ sim.point_z_m: '0 metres, or maybe not' is not a finite number$" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && sed 's/^#@ sim.point_z_m .*/#@ sim.point_z_m 0 metres, or maybe not/' $IMD_WORK/a > $IMD_WORK/b && compare -q $IMD_WORK/a $IMD_WORK/b")
-imd_cli(compare_point_word 3 --one-line --stderr-re "/a:[0-9]+: #@ sim.point_z_m: 'abc' is not a finite number$" -- sh -c "${SIMB} --until 2 | sed 's/^#@ sim.point_z_m .*/#@ sim.point_z_m abc/' > $IMD_WORK/a && compare -q $IMD_WORK/a $IMD_WORK/a")
+imd_cli(compare_point_junk 3 --one-line --stderr-re "/b:[0-9]+: #@ sim.point_z_m: '0 metres, or maybe not' is not a number$" -- sh -c "${SIMB} --until 2 > $IMD_WORK/a && sed 's/^#@ sim.point_z_m .*/#@ sim.point_z_m 0 metres, or maybe not/' $IMD_WORK/a > $IMD_WORK/b && compare -q $IMD_WORK/a $IMD_WORK/b")
+imd_cli(compare_point_word 3 --one-line --stderr-re "/a:[0-9]+: #@ sim.point_z_m: 'abc' is not a number$" -- sh -c "${SIMB} --until 2 | sed 's/^#@ sim.point_z_m .*/#@ sim.point_z_m abc/' > $IMD_WORK/a && compare -q $IMD_WORK/a $IMD_WORK/a")
 imd_cli(compare_missing_file 4 --one-line --stderr "cannot open" -- compare tests/data/nonexistent.csv tests/data/nonexistent.csv)
 imd_cli(compare_help 0 --stdout-has "Usage: compare [OPTION]... MEASURED SIMULATED" -- compare --help)
 # Exit status 4: a write that fails (standard output on /dev/full) names what failed, for every

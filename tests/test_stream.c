@@ -136,7 +136,7 @@ static void test_read(void)
     CHECK(zline == 0 && isnan(z));
     CHECK_INT(imd_in_meta_double(&in, "channels", &z, &zline, &err), IMD_EINPUT);
     CHECK_INT(err.line, 3);
-    CHECK_STR(err.msg, "#@ channels: 'p q' is not a finite number");
+    CHECK_STR(err.msg, "#@ channels: 'p q' is not a number");
     memset(&err, 0, sizeof err);
     CHECK_INT(in.ncols, 3);
     CHECK_STR(in.cols[0], "t_s");
