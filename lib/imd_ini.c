@@ -217,9 +217,15 @@ imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char 
     const char *s = value;
     char *end;
     for (int i = 0; i < k->n; i++) {
+        /* each a plain decimal, as a stream's cells (docs/formats.md): strtod reads it,
+         * once its word holds nothing else (not 0x1p3, inf, nan; not 1e3x) */
+        s += strspn(s, " \t");
+        size_t word = strcspn(s, " \t");
+        if (!word || strspn(s, "0123456789+-.eE") < word)
+            break;
         errno = 0;
         v[i] = strtod(s, &end);
-        if (end == s || errno == ERANGE || !isfinite(v[i]))
+        if (end != s + word || errno == ERANGE || !isfinite(v[i]))
             break;
         s = end;
         if (i + 1 == k->n) {

@@ -202,11 +202,12 @@ imd_status imd_table_times(const imd_table *t, double *times, double *rate, imd_
         return imd_err_set(err, IMD_EINPUT, t->in.name, t->line[1],
                            "t_s steps by %s s: too small a step for a rate", b);
     }
-    const char *meta = imd_in_meta(&t->in, "rate_hz");
-    if (meta) {
-        double r = strtod(meta, NULL);
-        if (r > 0 && fabs(r - *rate) <= 1e-6 * r)
-            *rate = r; /* the exact figure, where the times agree with it */
-    }
+    /* decode's figure, a plain decimal (or the stream is refused, with its line) */
+    double r;
+    long line;
+    if (imd_in_meta_double(&t->in, "rate_hz", &r, &line, err))
+        return err->status;
+    if (line && r > 0 && fabs(r - *rate) <= 1e-6 * r)
+        *rate = r; /* the exact figure, where the times agree with it */
     return IMD_OK;
 }

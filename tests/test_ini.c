@@ -228,6 +228,15 @@ static void test_table(void)
     table_refuses("[a]\nrate_hz = 1e999\n", 2, "'1e999' is not a number");
     table_refuses("[a]\nrate_hz = nan\n", 2, "'nan' is not a number");
     table_refuses("[a]\nrate_hz = 10 Hz\n", 2, "'10 Hz' is not a number");
+    /* a plain decimal, as a stream's cells: strtod's hex, hex floats and words refused */
+    table_refuses("[a]\nrate_hz = 0x10\n", 2, "'0x10' is not a number");
+    table_refuses("[a]\nrate_hz = 0x1p3\n", 2, "'0x1p3' is not a number");
+    table_refuses("[a]\nrate_hz = infinity\n", 2, "'infinity' is not a number");
+    table_refuses("[a]\nrate_hz = 10\npos_m = 1 0x2 3\n", 3, "'1 0x2 3' is not 3 numbers");
+    table_refuses("[a]\nrate_hz = 1e1x\n", 2, "'1e1x' is not a number");
+    CHECK_INT(read_table("[a]\nrate_hz = +1e1\npos_m = -.5  2.  3e-1\n", &x, &err), IMD_OK);
+    CHECK_NEAR(x.rate, 10, 0);
+    CHECK_NEAR(x.pos[0] + x.pos[1] + x.pos[2], 1.8, 1e-15);
     table_refuses("[a]\nrate_hz = 10\npos_m = 1 2\n", 3, "'1 2' is not 3 numbers");
     table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 3 4\n", 3, "'1 2 3 4' is not 3 numbers");
     table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 11\n", 3, "'1 2 11' is out of range [-10, 10]");
