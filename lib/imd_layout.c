@@ -2,6 +2,7 @@
 
 #include "imd_frames.h"
 #include "imd_ini.h"
+#include "imd_num.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -131,9 +132,9 @@ static imd_status value_of(imd_ini *ini, int k, const char *value, const double 
             if (imd_parse_range(ranges[i], &L->reserved[L->nreserved++]) != 0)
                 return fail(ini, "%s: '%s' is not an address range FIRST-LAST", key, ranges[i]);
     } else if (k == L_RATE) {
-        char *end;
-        L->rate_hz = strtod(value, &end);
-        if (end == value || *end || !(L->rate_hz > 0 && L->rate_hz < 1e9))
+        /* a plain decimal, as every number of a configuration (docs/formats.md) */
+        if (imd_num_read(value, &L->rate_hz) != IMD_NUM_OK ||
+            !(L->rate_hz > 0 && L->rate_hz < 1e9))
             return fail(ini, "%s: '%s' is not a positive rate in Hz", key, value);
     } else if (k == L_BITS) {
         if (parse_long(value, 12, 12, &x) != 0)

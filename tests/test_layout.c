@@ -64,6 +64,8 @@ static void test_errors(void)
     expect("[memory]\nram = 0x13FF-0x0000\n", IMD_EINPUT, 2, "not an address range");
     expect("[memory]\nram = lots\n", IMD_EINPUT, 2, "not an address range");
     expect(GOOD_MEMORY "[scan]\nrate_hz = -10\n", IMD_EINPUT, 5, "not a positive rate");
+    expect(GOOD_MEMORY "[scan]\nrate_hz = 0x1p3\n", IMD_EINPUT, 5, "'0x1p3' is not a positive rate");
+    expect(GOOD_MEMORY "[scan]\nrate_hz = infinity\n", IMD_EINPUT, 5, "not a positive rate");
     expect(GOOD_MEMORY "[scan]\nadc_bits = 14\n", IMD_EINPUT, 5, "12-bit");
     expect(GOOD_MEMORY "[scan]\nchannels = p P\n", IMD_EINPUT, 5, "'P' is not a name");
     expect(GOOD_MEMORY "[scan]\nchannels = p p\n", IMD_EINPUT, 5, "named twice");

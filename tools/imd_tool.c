@@ -1,6 +1,7 @@
 #include "imd_tool.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -163,8 +164,13 @@ FILE *imd_gnuplot_open(imd_err *err)
     /* gnuplot writes a picture to its standard output when it cannot open the
      * file: never into our stream.  Its messages would be many lines: the one
      * line is ours (imd_gnuplot_close), and the file is checked before (imd_writable). */
+    /* a gnuplot that is not there, or dies, closes the pipe: the writes to it then
+     * fail (EPIPE) instead of ending the tool by SIGPIPE, silently, before
+     * imd_gnuplot_close can say why (the default is back after it) */
+    signal(SIGPIPE, SIG_IGN);
     FILE *gp = popen("exec gnuplot >/dev/null 2>&1", "w");
     if (!gp) {
+        signal(SIGPIPE, SIG_DFL);
         imd_err_set(err, IMD_EIO, NULL, 0, "cannot run gnuplot (Debian: gnuplot-nox)");
         return NULL;
     }
@@ -175,6 +181,7 @@ FILE *imd_gnuplot_open(imd_err *err)
 imd_status imd_gnuplot_close(FILE *gp, const char *target, imd_err *err)
 {
     int status = pclose(gp);
+    signal(SIGPIPE, SIG_DFL);
     if (status == -1)
         return imd_err_set(err, IMD_EIO, target, 0, "gnuplot: %s", strerror(errno));
     if (WIFEXITED(status) && WEXITSTATUS(status) == 127) /* the shell found no gnuplot */
