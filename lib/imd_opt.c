@@ -54,6 +54,11 @@ static imd_status take_value(const imd_tool_doc *doc, imd_args *args, imd_buf *h
     if (!value[0])
         return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': the value %s is empty",
                            doc->opts[i].name, doc->opts[i].arg);
+    /* one value an option: a second would silently replace the first (a flag given
+     * twice is the same flag) */
+    if (args->count[i])
+        return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s' given twice ('%s', then '%s')",
+                           doc->opts[i].name, IMD_QUOTE(args->value[i]), IMD_QUOTE(value));
     take(doc, args, history, i, value);
     return IMD_OK;
 }

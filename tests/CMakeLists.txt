@@ -51,6 +51,8 @@ imd_cli(decode_unknown_option 2 --one-line --stderr "decode: unknown option '--f
 # parser every tool shares (lib/imd_opt); --help=x was an unknown option
 imd_cli(opt_empty_long 2 --one-line --stderr "decode: option '--layout': the value FILE is empty" -- decode --layout= tests/data/tiny.lst)
 imd_cli(opt_empty_short 2 --one-line --stderr "decode: option '--layout': the value FILE is empty" -- sh -c "decode -l '' tests/data/tiny.lst")
+# an option's value given twice is refused, not replaced by the second (docs/design.md)
+imd_cli(opt_twice 2 --one-line --stderr "kin: option '--step' given twice ('0.1', then '0.2')" -- kin --step 0.1 --drop drops/demo/demo.ini --step=0.2 tests/golden/calib_demo.csv)
 imd_cli(opt_empty_kin 2 --one-line --stderr "kin: option '--drop': the value FILE is empty" -- kin --drop= tests/golden/calib_demo.csv)
 imd_cli(opt_help_value 2 --one-line --stderr "decode: option '--help' takes no value" -- decode --help=x)
 # two options that contradict each other: the threshold of a filter turned off

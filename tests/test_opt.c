@@ -77,6 +77,14 @@ static void test_parse(void)
     CHECK_STR(err.msg, "option '--help' takes no value");
     CHECK_INT(parse(&a, &err, 2, "--man="), IMD_EUSAGE);
     CHECK_STR(err.msg, "option '--man' takes no value");
+    /* a value given twice, however given, is refused (the second replaced the first);
+     * a flag twice is the same flag */
+    CHECK_INT(parse(&a, &err, 5, "--rate", "10", "-r", "20"), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--rate' given twice ('10', then '20')");
+    CHECK_INT(parse(&a, &err, 3, "--layout=a.ini", "-lb.ini"), IMD_EUSAGE);
+    CHECK_STR(err.msg, "option '--layout' given twice ('a.ini', then 'b.ini')");
+    CHECK_INT(parse(&a, &err, 4, "-q", "--quiet", "-qq"), IMD_OK);
+    CHECK(imd_arg_given(&doc, &a, "quiet"));
     imd_args_free(&a);
 }
 
