@@ -663,7 +663,7 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         for (size_t i = 0; i < r.npass; i++) {
             double v;
             int missing;
-            if (strchr(in->cols[pass[i]], '_') &&
+            if (!r.pass_text[i] &&
                 (st = imd_in_double(in, (size_t)pass[i], &v, &missing, err)) != IMD_OK)
                 goto done;
             need += strlen(in->fields[pass[i]]) + 1;

@@ -775,12 +775,19 @@ int imd_in_col(const imd_in *in, const char *name)
     return -1;
 }
 
-const char *imd_in_meta(const imd_in *in, const char *key)
+/* The last "#@ key" line, or NULL. */
+static const imd_meta *find_meta(const imd_in *in, const char *key)
 {
     for (size_t i = in->nmeta; i-- > 0;)
         if (strcmp(in->meta[i].key, key) == 0)
-            return in->meta[i].value;
+            return &in->meta[i];
     return NULL;
+}
+
+const char *imd_in_meta(const imd_in *in, const char *key)
+{
+    const imd_meta *m = find_meta(in, key);
+    return m ? m->value : NULL;
 }
 
 imd_status imd_cell_double(const char *s, const char *file, long line, const char *col,
@@ -804,18 +811,16 @@ imd_status imd_in_meta_double(const imd_in *in, const char *key, double *value, 
 {
     *value = NAN;
     *line = 0;
-    for (size_t i = in->nmeta; i-- > 0;)
-        if (strcmp(in->meta[i].key, key) == 0) {
-            const char *s = in->meta[i].value;
-            double x;
-            imd_num_cause why = imd_num_read(s, &x);
-            if (why != IMD_NUM_OK)
-                return imd_err_set(err, IMD_EINPUT, in->name, in->meta[i].line, "#@ %s: '%s' %s",
-                                   key, IMD_QUOTE(s), imd_num_cause_text(why));
-            *value = x;
-            *line = in->meta[i].line;
-            return IMD_OK;
-        }
+    const imd_meta *m = find_meta(in, key);
+    if (!m)
+        return IMD_OK;
+    double x;
+    imd_num_cause why = imd_num_read(m->value, &x);
+    if (why != IMD_NUM_OK)
+        return imd_err_set(err, IMD_EINPUT, in->name, m->line, "#@ %s: '%s' %s", key,
+                           IMD_QUOTE(m->value), imd_num_cause_text(why));
+    *value = x;
+    *line = m->line;
     return IMD_OK;
 }
 

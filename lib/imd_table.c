@@ -36,7 +36,7 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
     if (!number)
         goto oom;
     for (size_t c = 0; c < nc; c++)
-        number[c] = strchr(t->in.cols[c], '_') != NULL;
+        number[c] = !imd_col_is_text(t->in.cols[c]);
     int row;
     while ((row = imd_in_row(&t->in, err)) > 0) {
         if (grow((void **)&t->cell, &t->cap_cells, (t->nrows + 1) * nc, sizeof *t->cell) ||
