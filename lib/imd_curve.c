@@ -581,7 +581,10 @@ static void noise_update(imd_series *s, double m)
     double least = 1e-3 * s->step_in;
     for (int o = 0; o < IMD_SERIES_ORDERS; o++) {
         double *sp = &s->spread[o];
-        *sp = fabs(d[o]) > *sp ? *sp * 1.05 : *sp / 1.05;
+        /* (both steps worked out, then one taken: the test is a coin toss by
+         * design, and a branch on it mispredicts half the time) */
+        double step[2] = {*sp / 1.05, *sp * 1.05};
+        *sp = step[fabs(d[o]) > *sp];
         if (*sp < least)
             *sp = least;
     }
@@ -921,10 +924,21 @@ static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
  * direction: half the width off on every reading, and biased neither way
  * (or, where their neighbours tell it, the chain's weights: chain_block()).
  * A still segment (still_step()) is marked the same way: its readings show
- * their branch, but the zigzag's turns there do not. */
-static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
+ * their branch, but the zigzag's turns there do not.  A segment of fewer than
+ * HIDDEN_LEAST readings is too short to judge; straight after a marked one,
+ * within the same bounds, it is the noise's flicker (SEGMENT_BRIEF): its turn
+ * is not placed either, but its readings are not marked. */
+enum { SEGMENT_SWUNG, SEGMENT_STILL, SEGMENT_HIDDEN, SEGMENT_BRIEF };
+
+/* The verdict on the segment [a, z).  With `settling` (the turn that ends it
+ * not yet placed), a segment that is not hidden or brief is called swung
+ * without the still test, and a range of m no hidden segment has stops the
+ * count. */
+static int segment_verdict(const imd_series *s, uint64_t a, uint64_t z, int settling)
 {
     double lo = INFINITY, hi = -INFINITY, loop = 0;
+    /* (hidden needs the loop under tau, which is at most TURN_SIGMAS sigma) */
+    double most = settling ? 2 * TURN_SIGMAS * s->sigma : INFINITY;
     long n = 0;
     if (a < s->popped)
         a = s->popped;
@@ -935,33 +949,50 @@ static void judge_segment(imd_series *s, uint64_t a, uint64_t z)
             continue;
         lo = m < lo ? m : lo;
         hi = m > hi ? m : hi;
+        if (hi - lo >= most)
+            return SEGMENT_SWUNG;
         loop += fabs(s->r[q] - s->f[q]);
         n++;
     }
-    if (n < HIDDEN_LEAST)
-        return; /* (too few readings to judge: a segment at the record's end) */
+    int brief = n < HIDDEN_LEAST;
+    if (n == 0 || (brief && !(settling && s->seg_blind)))
+        return SEGMENT_SWUNG; /* (too few readings to judge: a segment at the record's end) */
     loop /= (double)n;
     double tau = noise_tau(s, loop);
     if (!(hi - lo < tau + loop))
-        return; /* (the input swung there: the turns are its own) */
-    int hidden = tau > loop;
-    if (!hidden &&
-        !(n >= STILL_LEAST && loop > STILL_CODES * s->step_in && still_step(s, a, z, loop)))
-        return;
-    for (uint64_t i = a; i < z; i++)
+        return SEGMENT_SWUNG; /* (the input swung there: the turns are its own) */
+    if (tau > loop)
+        return brief ? SEGMENT_BRIEF : SEGMENT_HIDDEN;
+    return !brief && !settling && n >= STILL_LEAST && loop > STILL_CODES * s->step_in &&
+                   still_step(s, a, z, loop)
+               ? SEGMENT_STILL
+               : SEGMENT_SWUNG;
+}
+
+/* Mark [a, z) blind where `verdict` says (judged now where it is none); 1 if it did. */
+static int judge_segment(imd_series *s, uint64_t a, uint64_t z, int verdict)
+{
+    if (verdict < 0)
+        verdict = segment_verdict(s, a, z, 0);
+    if (verdict != SEGMENT_STILL && verdict != SEGMENT_HIDDEN)
+        return 0;
+    for (uint64_t i = a > s->popped ? a : s->popped; i < z; i++)
         s->blind[slot(s, i)] = 1;
+    return 1;
 }
 
 /* From reading p on (to k) the readings take `direction`; from `from` to p
- * the other one.  p becomes the start of the open segment. */
-static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k)
+ * the other one.  p becomes the start of the open segment; the one it ends
+ * is judged, or takes `verdict` (-1: none yet). */
+static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k,
+                  int verdict)
 {
     for (uint64_t i = from; i < p; i++)
         s->branch[slot(s, i)] = (signed char)!direction;
     for (uint64_t i = p; i <= k; i++)
         s->branch[slot(s, i)] = (signed char)direction;
     if (s->turns) {
-        judge_segment(s, s->seg_k, p);
+        s->seg_blind = judge_segment(s, s->seg_k, p, verdict);
         /* (a running mean over the last five or so) */
         double g = (double)(p - s->seg_k);
         s->gap = s->gap > 0 ? 0.8 * s->gap + 0.2 * g : g;
@@ -975,13 +1006,20 @@ static void settle(imd_series *s)
 {
     if (s->pending < 0)
         return;
-    uint64_t k = s->judged - 1, j = s->pending_j, p = place(s, s->pending, j, k, 0);
+    uint64_t k = s->judged - 1, j = s->pending_j;
+    /* a turn that ends a segment the noise hides is the noise's: it is left
+     * at m's extreme, unplaced (docs/calib.md, step 5) */
+    int verdict = s->turns ? segment_verdict(s, s->seg_k, j, 1) : SEGMENT_SWUNG;
+    if (verdict == SEGMENT_SWUNG)
+        verdict = -1; /* (judged again once placed: to where its turn is) */
+    uint64_t p = verdict < 0 ? place(s, s->pending, j, k, 0) : j;
+    s->unplaced += verdict >= 0;
     /* before the first turn every reading led into it; after, the candidates
      * were the old branch's (before j) or provisionally the new one's */
     uint64_t from = !s->turns ? s->popped : p < j ? p : j;
     if (from < s->popped)
         from = s->popped;
-    label(s, s->pending, from, p, k);
+    label(s, s->pending, from, p, k, verdict);
     s->pending = -1;
 }
 
@@ -1118,8 +1156,8 @@ void imd_series_end(imd_series *s)
         return;
     uint64_t k = s->pushed - 1, p = place(s, !s->direction, s->ext_k, k, 1);
     if (p <= k)
-        label(s, !s->direction, p, p, k);
-    judge_segment(s, s->seg_k, k + 1);
+        label(s, !s->direction, p, p, k, -1);
+    judge_segment(s, s->seg_k, k + 1, -1);
 }
 
 /* Where the noise hides the loop no reading shows its branch, but its
@@ -1180,18 +1218,14 @@ static void chain_block(imd_series *s, uint64_t k)
     for (uint64_t i = k; i < end; i++)
         s->rising[slot(s, i)] = 0.5;
     int n = (int)(hi - lo);
-    double mid[CHAIN_SPAN], z[CHAIN_SPAN], hw[CHAIN_SPAN], lambda[CHAIN_SPAN];
-    signed char sgn[CHAIN_SPAN];
+    double mid[CHAIN_SPAN], z[CHAIN_SPAN], lambda[CHAIN_SPAN];
     unsigned char use[CHAIN_SPAN] = {0}; /* (cppcheck cannot see n > 0) */
-    /* each reading's m, half loop and side: -1 where the rising branch's
-     * output is the lower at a given input (m below the input on it) */
+    /* each reading's m */
     for (int q = 0; q < n; q++) {
         size_t i = slot(s, lo + (uint64_t)q);
         double r = s->r[i], f = s->f[i];
         use[q] = !isnan(r) && !isnan(f);
         mid[q] = use[q] ? 0.5 * (r + f) : 0;
-        hw[q] = use[q] ? 0.5 * fabs(r - f) : 0;
-        sgn[q] = r > f ? -1 : 1;
     }
     /* z: m less its moving average about it (0 where m has no value) */
     double sum = 0;
@@ -1209,10 +1243,12 @@ static void chain_block(imd_series *s, uint64_t k)
     double w2 = 0, z2 = 0, c1 = 0, c2 = 0;
     int nh = 0, n1 = 0, n2 = 0;
     for (int q = 0; q < n; q++) {
-        use[q] = use[q] && s->blind[slot(s, lo + (uint64_t)q)];
+        size_t i = slot(s, lo + (uint64_t)q);
+        use[q] = use[q] && s->blind[i];
         if (!use[q])
             continue;
-        w2 += hw[q] * hw[q], z2 += z[q] * z[q], nh++;
+        double h = 0.5 * fabs(s->r[i] - s->f[i]);
+        w2 += h * h, z2 += z[q] * z[q], nh++;
         if (q >= 1 && use[q - 1])
             c1 += z[q] * z[q - 1], n1++;
         if (q >= 2 && use[q - 2])
@@ -1239,9 +1275,14 @@ static void chain_block(imd_series *s, uint64_t k)
     double sigma = CHAIN_SIGMAS * (var > least * least ? sqrt(var) : least);
     if (!(sigma > 0))
         return; /* (no noise and no converter step: nothing to weigh by) */
-    /* each reading's likelihood ratio, rising to falling, on its own */
+    /* each reading's likelihood ratio, rising to falling, on its own: its
+     * side -1 where the rising branch's output is the lower at a given input
+     * (m below the input on it), its half loop 0 where m has no value */
     for (int q = 0; q < n; q++) {
-        double llr = 2 * sgn[q] * z[q] * hw[q] / (sigma * sigma);
+        size_t i = slot(s, lo + (uint64_t)q);
+        double r = s->r[i], f = s->f[i], side = r > f ? -1 : 1;
+        double hw = !isnan(r) && !isnan(f) ? 0.5 * fabs(r - f) : 0;
+        double llr = 2 * side * z[q] * hw / (sigma * sigma);
         llr = llr < -CHAIN_LOG_MOST ? -CHAIN_LOG_MOST : llr > CHAIN_LOG_MOST ? CHAIN_LOG_MOST : llr;
         lambda[q] = exp(llr); /* (1: no m) */
     }

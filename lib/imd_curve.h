@@ -140,9 +140,11 @@ typedef struct imd_series {
     double ext, lo, hi;   /* the running extreme of m (lo and hi before the first turn) */
     uint64_t ext_k, lo_k, hi_k; /* their readings */
     uint64_t seg_k;       /* where the last placed turn put the change of branch */
+    int seg_blind;        /* the segment that ended there was marked blind */
     int pending;          /* the direction of a turn found but not yet placed, or -1 */
     uint64_t pending_j;   /* the extreme of m it was found at */
-    uint64_t turns;       /* turns placed */
+    uint64_t turns;       /* turns placed (or left unplaced: below) */
+    uint64_t unplaced;    /* of them, left at m's extreme: the noise's (docs/calib.md, step 5) */
     double gap;           /* readings between turns placed, a running mean (0: none yet) */
     double step_in;       /* a converter step in the curve's input units */
     double mh[16];        /* the last values of m, for the differences */

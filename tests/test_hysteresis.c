@@ -640,11 +640,11 @@ static void test_memo(const imd_curve *c)
 /* The still signal of bench_calib (bench/bench_still.h; docs/calib.md, "Speed"), here
  * through this test's set: every inertial channel at mid-scale with Gaussian noise of
  * 1.5 codes, where the noise hides the loops, so that the zigzag turns at the
- * noise's extremes and every turn is placed, and the chain weighs the hidden
- * readings.  The curve work's output is pinned by a hash of its bits (FNV-1a):
- * the shortcuts that spare work there (the placement's bounds, docs/calib.md
- * "Speed") must leave every reading as it was.  A change that means to move
- * these readings prints the new hash here. */
+ * noise's extremes, most of those turns are left unplaced (step 5) and the rest
+ * placed, and the chain weighs the hidden readings.  The curve work's output is
+ * pinned by a hash of its bits (FNV-1a): the shortcuts that spare work there (the
+ * placement's bounds, docs/calib.md "Speed") must leave every reading as it was.  A
+ * change that means to move these readings prints the new hash here. */
 static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
 {
     enum { FRAMES = 100000 };
@@ -660,7 +660,7 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
                                   IMD_CALIB_WINDOW, step, &err),
                   IMD_OK);
     }
-    uint64_t state = BENCH_STILL_SEED, hash = 0xcbf29ce484222325u;
+    uint64_t state = BENCH_STILL_SEED, hash = 0xcbf29ce484222325u, turns = 0, unplaced = 0;
     long popped = 0;
     for (long k = 0; k <= FRAMES; k++)
         for (int c = 0; c < NCH; c++) {
@@ -681,11 +681,18 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
                 popped++;
             }
         }
-    for (int c = 0; c < NCH; c++)
+    for (int c = 0; c < NCH; c++) {
+        turns += series[c].turns, unplaced += series[c].unplaced;
         imd_series_free(&series[c]);
-    printf("still signal: %ld readings, hash %016llx\n", popped, (unsigned long long)hash);
+    }
+    printf("still signal: %ld readings, hash %016llx; %llu turns, %llu of them unplaced\n",
+           popped, (unsigned long long)hash, (unsigned long long)turns,
+           (unsigned long long)unplaced);
     CHECK_INT(popped, (long)FRAMES * NCH);
-    CHECK(hash == 0xba7673669a0dce42u);
+    /* (the noise's turns: most of them; with none, this signal's curve work ran at 16
+     * M readings/s, against 21) */
+    CHECK(unplaced > turns / 2 && unplaced < turns);
+    CHECK(hash == 0xcf442d9a765dde28u);
 }
 
 int main(void)
