@@ -417,6 +417,14 @@ enum {
 };
 static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 0.15,
                     CHAIN_BEYOND = 3, CHAIN_LOG_MOST = 50;
+/* Where the chain does not hold, a swing shows as z's autocovariance
+ * peaking, over lags of SWING_LAG_LEAST to SWING_LAG_MOST readings (its
+ * period), at SWING_RHO of z's variance or more, after a lag where it is
+ * negative (its half period: a slow input's covariance only decays); its
+ * steps against the branch are those beyond SWING_TOL converter steps
+ * (swing_branches()). */
+enum { SWING_LAG_LEAST = 3, SWING_LAG_MOST = 12 };
+static const double SWING_RHO = 0.4, SWING_TOL = 0.6, SWING_NOISE_MOST = 10;
 /* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
  * less, to 4 sigma, where 0.8 of the loop's width is less (a turn the input
  * makes within the noise still moves m by the loop's width: it must be seen);
@@ -1183,8 +1191,9 @@ void imd_series_end(imd_series *s)
  * turns are its: the readings keep the branches it found.  Where z's lag-1
  * less lag-2 covariance over (w/2)^2 exceeds a (1 - a), which no Markov
  * chain can, by more than CHAIN_MISFIT (a swing of a few readings' period,
- * whose turns the zigzag took for the noise's), the model does not hold and
- * the readings keep the mean of both branches.  The chain
+ * whose turns the zigzag took for the noise's), the model does not hold: the
+ * readings take the swing's branches where z's autocovariance shows the
+ * swing (swing_branches()), and keep the mean of both branches elsewhere.  The chain
  * runs over spans of CHAIN_SPAN readings about blocks of CHAIN_BLOCK,
  * within what the ring keeps. */
 
@@ -1202,6 +1211,70 @@ static inline void chain_rescale(double *rise, double *fall)
         *rise *= 0x1p-500, *fall *= 0x1p-500;
     if (*rise < 0x1p-500 && *fall < 0x1p-500)
         *rise *= 0x1p500, *fall *= 0x1p500;
+}
+
+/* The branches of a swing of a few readings' period (docs/calib.md, step 8),
+ * where the chain's model fails: its period T is z's autocorrelation's peak,
+ * and the branch of every reading of the span [lo, lo + n) with a value is
+ * the sequence whose inputs read are smoothest by the swing's difference
+ * (1 - z^-1)(1 - 2 cos w z^-1 + z^-2), w = 2 pi / T, which passes no
+ * constant and no swing at w (place()), with its steps against the branch
+ * beyond SWING_TOL converter steps, squared, 100 times: the least cost over
+ * all sequences, by dynamic programming over the last three readings'
+ * branches (eight states).  The readings from k to end take it. */
+static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64_t end,
+                           int period)
+{
+    double x[CHAIN_SPAN][2], cost[8], next[8];
+    int at[CHAIN_SPAN], m = 0;
+    unsigned char from[CHAIN_SPAN][8];
+    for (int q = 0; q < n; q++) {
+        size_t i = slot(s, lo + (uint64_t)q);
+        if (isnan(s->r[i]) || isnan(s->f[i]))
+            continue; /* (a gap: its neighbours are taken as adjacent, as in place()) */
+        x[m][IMD_FALLING] = s->f[i], x[m][IMD_RISING] = s->r[i];
+        at[m++] = q;
+    }
+    if (m < 4)
+        return;
+    double a = 1 + 2 * cos(2 * M_PI / period), tol = SWING_TOL * s->step_in;
+    /* a state is the branches of readings q - 2, q - 1 and q, the oldest in
+     * bit 2; the first three readings' states cost their steps against */
+    for (int st = 0; st < 8; st++) {
+        int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
+        double back1 = (b1 ? 1 : -1) * (x[0][b0] - x[1][b1]) - tol;
+        double back2 = (b2 ? 1 : -1) * (x[1][b1] - x[2][b2]) - tol;
+        cost[st] = (back1 > 0 ? 100 * back1 * back1 : 0) + (back2 > 0 ? 100 * back2 * back2 : 0);
+    }
+    for (int q = 3; q < m; q++) {
+        for (int st = 0; st < 8; st++)
+            next[st] = INFINITY;
+        for (int st = 0; st < 8; st++) {
+            int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
+            for (int b3 = 0; b3 < 2; b3++) {
+                double d = x[q][b3] - a * (x[q - 1][b2] - x[q - 2][b1]) - x[q - 3][b0];
+                double back = (b3 ? 1 : -1) * (x[q - 1][b2] - x[q][b3]) - tol;
+                double c = cost[st] + d * d + (back > 0 ? 100 * back * back : 0);
+                int to = (st << 1 & 7) | b3;
+                if (c < next[to])
+                    next[to] = c, from[q][to] = (unsigned char)st;
+            }
+        }
+        memcpy(cost, next, sizeof cost);
+    }
+    int st = 0;
+    for (int t = 1; t < 8; t++)
+        if (cost[t] < cost[st])
+            st = t;
+    for (int q = m - 1; q >= 0; q--) {
+        uint64_t i = lo + (uint64_t)at[q];
+        /* (the first three readings' branches are in the first state) */
+        int b = q >= 2 ? st & 1 : q == 1 ? st >> 1 & 1 : st >> 2 & 1;
+        if (i >= k && i < end)
+            s->rising[slot(s, i)] = b == IMD_RISING ? 1 : 0;
+        if (q >= 3)
+            st = from[q][st];
+    }
 }
 
 /* The chances of the rising branch for the readings from k on (CHAIN_BLOCK,
@@ -1268,8 +1341,33 @@ static void chain_block(imd_series *s, uint64_t k)
         }
         return;
     }
-    if ((c1 - c2) / w2 > a * (1 - a) + CHAIN_MISFIT)
+    if ((c1 - c2) / w2 > a * (1 - a) + CHAIN_MISFIT) {
+        /* a swing, where z's autocovariance peaks after a trough: its
+         * branches (swing_branches()); anything else keeps the mean */
+        double cov[SWING_LAG_MOST + 1] = {0}, peak = 0, trough = 0;
+        int period = 0;
+        cov[1] = c1, cov[2] = c2;
+        /* (a swing of 4 readings' period or more moves z on from one reading
+         * to the next; where z's variance is more than SWING_NOISE_MOST
+         * squared half loops, the noise some three half loops, no branch
+         * shows, swing or none) */
+        for (int lag = 1; c1 > 0 && z2 < SWING_NOISE_MOST * w2 && lag <= SWING_LAG_MOST; lag++) {
+            if (lag >= SWING_LAG_LEAST) {
+                int nc = 0;
+                for (int q = lag; q < n; q++)
+                    if (use[q] && use[q - lag])
+                        cov[lag] += z[q] * z[q - lag], nc++;
+                cov[lag] = nc >= CHAIN_MOMENTS ? cov[lag] / nc : 0;
+            }
+            if (lag >= SWING_LAG_LEAST && cov[lag] > peak)
+                peak = cov[lag], period = lag;
+        }
+        for (int lag = 1; lag < period; lag++)
+            trough = cov[lag] < trough ? cov[lag] : trough;
+        if (period && peak >= SWING_RHO * z2 && trough < 0)
+            swing_branches(s, lo, n, k, end, period);
         return;
+    }
     rho = fmin(fmax(rho, CHAIN_RHO_LEAST), 1 - CHAIN_RHO_LEAST);
     double least = quant_sigma(s), var = z2 - w2;
     double sigma = CHAIN_SIGMAS * (var > least * least ? sqrt(var) : least);

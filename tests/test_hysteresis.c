@@ -223,17 +223,21 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * floor on the mean of both branches where the noise hides the loop, before
      * the chain over the hidden readings (66 and 65 cases; r 2.52, az 1.64);
      * the accelerometers' count with the mean, not the zigzag's branches,
-     * where the hidden readings' moments show the input's own motion (66) */
+     * where the hidden readings' moments show the input's own motion (66);
+     * the gyros' counts (both tables) and r's worst over the floor with the
+     * mean of both, not the swing's branches, where the moments fit no chain
+     * (69 and 42 cases; r 2.36) */
     if (!input_noise) {
-        CHECK(met[0] >= 69);
+        CHECK(met[0] >= 71);
         CHECK(met[1] >= 68);
-        static const double most[NCH] = {1.6, 1.55, 2.5, 2.05, 1.1, 1.6};
+        static const double most[NCH] = {1.6, 1.55, 2.1, 2.05, 1.1, 1.6};
         static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.06, 1.0};
         for (int c = 0; c < NCH; c++) {
             CHECK(worst[c] <= most[c]);
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
         }
     } else {
+        CHECK(met[0] >= 44);
         static const double most_vs_seed[NCH] = {0.75, 1.0, 0.95, 1.0, 1.15, 1.0};
         for (int c = 0; c < NCH; c++)
             CHECK(worst_vs_seed[c] <= most_vs_seed[c]);
@@ -534,6 +538,56 @@ static void test_hidden_runs(const imd_curve *c)
     CHECK(fabs(bias) <= fabs(bias_mean) + 0.02 * weighed);
 }
 
+/* A swing too fast and too small for the zigzag: the x gyro swinging about 50
+ * deg/s with a period of 6.2 readings and an amplitude of half the loop's
+ * width, each reading on the branch of the input's direction, noise at the
+ * converter of a tenth of the loop's width.  Its branch changes every three
+ * readings or so, which spoils the noise's estimate: the segments are judged
+ * hidden, and the hidden readings' moments fit no chain (a swing of a few
+ * readings' period).  The swing shows in z's autocovariance, and its
+ * branches are read by the smoothest sequence (swing_branches()): the
+ * readings come close to the true branch's inversion, where the mean of both
+ * would be half the loop's width off on each. */
+static void test_hidden_swing(const imd_curve *c)
+{
+    static double out[N], in[N], x[N];
+    static int outside[N], up[N];
+    double lo, hi;
+    imd_branch_output(&c->branch[IMD_RISING], 50, &lo);
+    imd_branch_output(&c->branch[IMD_FALLING], 50, &hi);
+    double width = fabs(hi - lo), loop_in = 0;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 17);
+    for (int i = 0; i < N; i++) {
+        double a, b;
+        imd_branch_input(&c->branch[IMD_RISING], lo, &a);
+        imd_branch_input(&c->branch[IMD_FALLING], lo, &b);
+        loop_in = fabs(a - b);
+        x[i] = 50 + 0.5 * loop_in * sin(2 * M_PI * i / 6.2);
+        up[i] = i == 0 || x[i] > x[i - 1];
+        imd_branch_output(&c->branch[up[i] ? IMD_RISING : IMD_FALLING], x[i], &out[i]);
+        out[i] = round((out[i] + gsl_ran_gaussian(rng, 0.1 * width)) / 1.218) * 1.218;
+    }
+    gsl_rng_free(rng);
+    run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
+    double e_turns = 0, e_floor = 0, e_mean = 0;
+    for (int i = 0; i < N; i++) {
+        double a, b;
+        imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
+        imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
+        double truth = up[i] ? a : b;
+        e_floor += (truth - x[i]) * (truth - x[i]);
+        e_turns += (in[i] - x[i]) * (in[i] - x[i]);
+        e_mean += (0.5 * (a + b) - x[i]) * (0.5 * (a + b) - x[i]);
+    }
+    /* measured: rms 0.468 deg/s against the true branch's 0.320 and the mean
+     * of both's 1.571; with the hidden readings kept on the mean, 1.227 */
+    printf("hidden swing: rms %.3f deg/s against the true branch's %.3f and the mean of both's"
+           " %.3f\n", sqrt(e_turns / N), sqrt(e_floor / N), sqrt(e_mean / N));
+    CHECK(sqrt(e_turns / e_floor) < 1.7);
+    CHECK(sqrt(e_turns / e_mean) < 0.5);
+}
+
 /* A curve without a loop (both branches the same: where a loop closes):
  * every reading hidden by the noise has no half loop to read its branch by;
  * the readings are the curve's inversion, none lost (NAN) or moved. */
@@ -718,6 +772,7 @@ int main(void)
     test_edges(&imd_calib_sensor(&set, "p")->curve);
     test_hidden(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_runs(&imd_calib_sensor(&set, "p")->curve);
+    test_hidden_swing(&imd_calib_sensor(&set, "p")->curve);
     test_still(&imd_calib_sensor(&set, "p")->curve);
     test_hidden_closed();
     test_window(&imd_calib_sensor(&set, "p")->curve);
