@@ -417,14 +417,15 @@ enum {
 };
 static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 0.15,
                     CHAIN_BEYOND = 3, CHAIN_LOG_MOST = 50;
-/* Where the chain does not hold, a swing shows as z's autocovariance
- * peaking, over lags of SWING_LAG_LEAST to SWING_LAG_MOST readings (its
- * period), at SWING_RHO of z's variance or more, after a lag where it is
- * negative (its half period: a slow input's covariance only decays); its
- * steps against the branch are those beyond SWING_TOL converter steps
- * (swing_branches()). */
+/* Where the chain does not hold, a swing shows in z's autocovariance over
+ * lags of SWING_LAG_LEAST to SWING_LAG_MOST readings: a peak of SWING_RHO of
+ * z's variance or more, its period the first lag within SWING_NEAR_PEAK of
+ * it, after a negative one; not where z's variance is more than
+ * SWING_NOISE_MOST squared half loops (swing_period()).  Its steps against
+ * the branch are those beyond SWING_TOL converter steps (swing_branches()). */
 enum { SWING_LAG_LEAST = 3, SWING_LAG_MOST = 12 };
-static const double SWING_RHO = 0.4, SWING_TOL = 0.6, SWING_NOISE_MOST = 10;
+static const double SWING_RHO = 0.4, SWING_NEAR_PEAK = 0.8, SWING_TOL = 0.6,
+                    SWING_NOISE_MOST = 10;
 /* A turn is m back from its running extreme by tau: 6 sigma of the noise, or
  * less, to 4 sigma, where 0.8 of the loop's width is less (a turn the input
  * makes within the noise still moves m by the loop's width: it must be seen);
@@ -936,7 +937,9 @@ static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
  * HIDDEN_LEAST readings is too short to judge; straight after a marked one,
  * within the same bounds, it is the noise's flicker (SEGMENT_BRIEF): its turn
  * is not placed either, but its readings are not marked. */
-enum { SEGMENT_SWUNG, SEGMENT_STILL, SEGMENT_HIDDEN, SEGMENT_BRIEF };
+/* (SEGMENT_SWUNG: nothing to mark, its turns its own or too few readings to
+ * tell; SEGMENT_UNJUDGED: not judged yet) */
+enum { SEGMENT_UNJUDGED = -1, SEGMENT_SWUNG, SEGMENT_STILL, SEGMENT_HIDDEN, SEGMENT_BRIEF };
 
 /* The verdict on the segment [a, z).  With `settling` (the turn that ends it
  * not yet placed), a segment that is not hidden or brief is called swung
@@ -964,7 +967,7 @@ static int segment_verdict(const imd_series *s, uint64_t a, uint64_t z, int sett
     }
     int brief = n < HIDDEN_LEAST;
     if (n == 0 || (brief && !(settling && s->seg_blind)))
-        return SEGMENT_SWUNG; /* (too few readings to judge: a segment at the record's end) */
+        return SEGMENT_SWUNG; /* (too few readings to judge, and not straight after a marked one) */
     loop /= (double)n;
     double tau = noise_tau(s, loop);
     if (!(hi - lo < tau + loop))
@@ -977,10 +980,11 @@ static int segment_verdict(const imd_series *s, uint64_t a, uint64_t z, int sett
                : SEGMENT_SWUNG;
 }
 
-/* Mark [a, z) blind where `verdict` says (judged now where it is none); 1 if it did. */
+/* Mark [a, z) blind where `verdict` says (judged now where it is SEGMENT_UNJUDGED); 1 if it
+ * did. */
 static int judge_segment(imd_series *s, uint64_t a, uint64_t z, int verdict)
 {
-    if (verdict < 0)
+    if (verdict == SEGMENT_UNJUDGED)
         verdict = segment_verdict(s, a, z, 0);
     if (verdict != SEGMENT_STILL && verdict != SEGMENT_HIDDEN)
         return 0;
@@ -991,7 +995,7 @@ static int judge_segment(imd_series *s, uint64_t a, uint64_t z, int verdict)
 
 /* From reading p on (to k) the readings take `direction`; from `from` to p
  * the other one.  p becomes the start of the open segment; the one it ends
- * is judged, or takes `verdict` (-1: none yet). */
+ * is judged, or takes `verdict` where it is not SEGMENT_UNJUDGED. */
 static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k,
                   int verdict)
 {
@@ -1019,9 +1023,10 @@ static void settle(imd_series *s)
      * at m's extreme, unplaced (docs/calib.md, step 5) */
     int verdict = s->turns ? segment_verdict(s, s->seg_k, j, 1) : SEGMENT_SWUNG;
     if (verdict == SEGMENT_SWUNG)
-        verdict = -1; /* (judged again once placed: to where its turn is) */
-    uint64_t p = verdict < 0 ? place(s, s->pending, j, k, 0) : j;
-    s->unplaced += verdict >= 0;
+        verdict = SEGMENT_UNJUDGED; /* (judged again once placed: to where its turn is) */
+    int unplaced = verdict != SEGMENT_UNJUDGED;
+    uint64_t p = unplaced ? j : place(s, s->pending, j, k, 0);
+    s->unplaced += (uint64_t)unplaced;
     /* before the first turn every reading led into it; after, the candidates
      * were the old branch's (before j) or provisionally the new one's */
     uint64_t from = !s->turns ? s->popped : p < j ? p : j;
@@ -1164,8 +1169,8 @@ void imd_series_end(imd_series *s)
         return;
     uint64_t k = s->pushed - 1, p = place(s, !s->direction, s->ext_k, k, 1);
     if (p <= k)
-        label(s, !s->direction, p, p, k, -1);
-    judge_segment(s, s->seg_k, k + 1, -1);
+        label(s, !s->direction, p, p, k, SEGMENT_UNJUDGED);
+    judge_segment(s, s->seg_k, k + 1, SEGMENT_UNJUDGED);
 }
 
 /* Where the noise hides the loop no reading shows its branch, but its
@@ -1226,34 +1231,35 @@ static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64
                            int period)
 {
     double x[CHAIN_SPAN][2], cost[8], next[8];
-    int at[CHAIN_SPAN], m = 0;
+    int at[CHAIN_SPAN], nv = 0;
     unsigned char from[CHAIN_SPAN][8];
     for (int q = 0; q < n; q++) {
         size_t i = slot(s, lo + (uint64_t)q);
         if (isnan(s->r[i]) || isnan(s->f[i]))
             continue; /* (a gap: its neighbours are taken as adjacent, as in place()) */
-        x[m][IMD_FALLING] = s->f[i], x[m][IMD_RISING] = s->r[i];
-        at[m++] = q;
+        x[nv][IMD_FALLING] = s->f[i], x[nv][IMD_RISING] = s->r[i];
+        at[nv++] = q;
     }
-    if (m < 4)
+    if (nv < 4)
         return;
     double a = 1 + 2 * cos(2 * M_PI / period), tol = SWING_TOL * s->step_in;
     /* a state is the branches of readings q - 2, q - 1 and q, the oldest in
      * bit 2; the first three readings' states cost their steps against */
     for (int st = 0; st < 8; st++) {
         int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
-        double back1 = (b1 ? 1 : -1) * (x[0][b0] - x[1][b1]) - tol;
-        double back2 = (b2 ? 1 : -1) * (x[1][b1] - x[2][b2]) - tol;
+        double back1 = (b1 == IMD_RISING ? 1 : -1) * (x[0][b0] - x[1][b1]) - tol;
+        double back2 = (b2 == IMD_RISING ? 1 : -1) * (x[1][b1] - x[2][b2]) - tol;
         cost[st] = (back1 > 0 ? 100 * back1 * back1 : 0) + (back2 > 0 ? 100 * back2 * back2 : 0);
     }
-    for (int q = 3; q < m; q++) {
+    for (int q = 3; q < nv; q++) {
         for (int st = 0; st < 8; st++)
             next[st] = INFINITY;
+        memset(from[q], 0, sizeof from[q]); /* (a state no candidate reaches is never read) */
         for (int st = 0; st < 8; st++) {
             int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
             for (int b3 = 0; b3 < 2; b3++) {
                 double d = x[q][b3] - a * (x[q - 1][b2] - x[q - 2][b1]) - x[q - 3][b0];
-                double back = (b3 ? 1 : -1) * (x[q - 1][b2] - x[q][b3]) - tol;
+                double back = (b3 == IMD_RISING ? 1 : -1) * (x[q - 1][b2] - x[q][b3]) - tol;
                 double c = cost[st] + d * d + (back > 0 ? 100 * back * back : 0);
                 int to = (st << 1 & 7) | b3;
                 if (c < next[to])
@@ -1266,7 +1272,7 @@ static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64
     for (int t = 1; t < 8; t++)
         if (cost[t] < cost[st])
             st = t;
-    for (int q = m - 1; q >= 0; q--) {
+    for (int q = nv - 1; q >= 0; q--) {
         uint64_t i = lo + (uint64_t)at[q];
         /* (the first three readings' branches are in the first state) */
         int b = q >= 2 ? st & 1 : q == 1 ? st >> 1 & 1 : st >> 2 & 1;
@@ -1277,8 +1283,45 @@ static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64
     }
 }
 
+/* The period of a swing in z (lags of the span's hidden readings, their
+ * covariances c1 and c2 and variance z2 given, w2 the squared half loop), or 0
+ * where z shows none: the first lag, after one where the autocovariance is
+ * negative (the swing's half period: a slow input's only decays), where it
+ * comes within SWING_NEAR_PEAK of its peak over SWING_LAG_LEAST to
+ * SWING_LAG_MOST (the period, not a multiple of it), that peak SWING_RHO of
+ * z2 or more. */
+static int swing_period(const double *z, const unsigned char *use, int n, double c1, double c2,
+                        double z2, double w2)
+{
+    /* (a swing of more than 4 readings' period moves z on from one reading to
+     * the next; where z's variance is more than SWING_NOISE_MOST squared half
+     * loops, the noise some three half loops, no branch shows, swing or none) */
+    if (!(c1 > 0 && z2 < SWING_NOISE_MOST * w2))
+        return 0;
+    double cov[SWING_LAG_MOST + 1] = {0, c1, c2}, peak = 0;
+    for (int lag = SWING_LAG_LEAST; lag <= SWING_LAG_MOST; lag++) {
+        int nc = 0;
+        for (int q = lag; q < n; q++)
+            if (use[q] && use[q - lag])
+                cov[lag] += z[q] * z[q - lag], nc++;
+        cov[lag] = nc >= CHAIN_MOMENTS ? cov[lag] / nc : 0;
+        peak = cov[lag] > peak ? cov[lag] : peak;
+    }
+    if (!(peak >= SWING_RHO * z2))
+        return 0;
+    int trough = 0;
+    for (int lag = 1; lag <= SWING_LAG_MOST; lag++) {
+        if (cov[lag] < 0)
+            trough = 1;
+        else if (trough && lag >= SWING_LAG_LEAST && cov[lag] >= SWING_NEAR_PEAK * peak)
+            return lag;
+    }
+    return 0;
+}
+
 /* The chances of the rising branch for the readings from k on (CHAIN_BLOCK,
- * fewer at the record's end), into s->rising; a half where the model fails. */
+ * fewer at the record's end), into s->rising; a half where the model fails,
+ * or the swing's branches, 0 or 1, where z shows one (swing_branches()). */
 static void chain_block(imd_series *s, uint64_t k)
 {
     /* the span [lo, hi): within the ring, and judged (hidden or not) */
@@ -1342,29 +1385,9 @@ static void chain_block(imd_series *s, uint64_t k)
         return;
     }
     if ((c1 - c2) / w2 > a * (1 - a) + CHAIN_MISFIT) {
-        /* a swing, where z's autocovariance peaks after a trough: its
-         * branches (swing_branches()); anything else keeps the mean */
-        double cov[SWING_LAG_MOST + 1] = {0}, peak = 0, trough = 0;
-        int period = 0;
-        cov[1] = c1, cov[2] = c2;
-        /* (a swing of 4 readings' period or more moves z on from one reading
-         * to the next; where z's variance is more than SWING_NOISE_MOST
-         * squared half loops, the noise some three half loops, no branch
-         * shows, swing or none) */
-        for (int lag = 1; c1 > 0 && z2 < SWING_NOISE_MOST * w2 && lag <= SWING_LAG_MOST; lag++) {
-            if (lag >= SWING_LAG_LEAST) {
-                int nc = 0;
-                for (int q = lag; q < n; q++)
-                    if (use[q] && use[q - lag])
-                        cov[lag] += z[q] * z[q - lag], nc++;
-                cov[lag] = nc >= CHAIN_MOMENTS ? cov[lag] / nc : 0;
-            }
-            if (lag >= SWING_LAG_LEAST && cov[lag] > peak)
-                peak = cov[lag], period = lag;
-        }
-        for (int lag = 1; lag < period; lag++)
-            trough = cov[lag] < trough ? cov[lag] : trough;
-        if (period && peak >= SWING_RHO * z2 && trough < 0)
+        /* a swing: its branches (swing_branches()); anything else keeps the mean */
+        int period = swing_period(z, use, n, c1, c2, z2, w2);
+        if (period)
             swing_branches(s, lo, n, k, end, period);
         return;
     }

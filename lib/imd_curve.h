@@ -139,7 +139,7 @@ typedef struct imd_series {
     int have_m;           /* a value of m has been judged */
     double ext, lo, hi;   /* the running extreme of m (lo and hi before the first turn) */
     uint64_t ext_k, lo_k, hi_k; /* their readings */
-    uint64_t seg_k;       /* where the last placed turn put the change of branch */
+    uint64_t seg_k;       /* where the last turn put the change of branch (placed or not) */
     int seg_blind;        /* the segment that ended there was marked blind */
     int pending;          /* the direction of a turn found but not yet placed, or -1 */
     uint64_t pending_j;   /* the extreme of m it was found at */
@@ -175,7 +175,8 @@ static inline int imd_series_ready(const imd_series *s, int end)
 }
 
 /* The input of hidden reading k (both branches hold its output): each
- * branch weighed by its chance from the neighbours' readings.  Internal to
+ * branch weighed by its chance from the neighbours' readings (or, in a
+ * hidden swing, the branch of the span's smoothest sequence).  Internal to
  * imd_series_pop (k the reading being taken, in order): not for callers. */
 double imd_series_hidden(imd_series *s, uint64_t k);
 

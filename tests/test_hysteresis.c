@@ -555,14 +555,13 @@ static void test_hidden_swing(const imd_curve *c)
     double lo, hi;
     imd_branch_output(&c->branch[IMD_RISING], 50, &lo);
     imd_branch_output(&c->branch[IMD_FALLING], 50, &hi);
-    double width = fabs(hi - lo), loop_in = 0;
+    double width = fabs(hi - lo), a, b;
+    imd_branch_input(&c->branch[IMD_RISING], lo, &a);
+    imd_branch_input(&c->branch[IMD_FALLING], lo, &b);
+    double loop_in = fabs(a - b);
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(rng, 17);
     for (int i = 0; i < N; i++) {
-        double a, b;
-        imd_branch_input(&c->branch[IMD_RISING], lo, &a);
-        imd_branch_input(&c->branch[IMD_FALLING], lo, &b);
-        loop_in = fabs(a - b);
         x[i] = 50 + 0.5 * loop_in * sin(2 * M_PI * i / 6.2);
         up[i] = i == 0 || x[i] > x[i - 1];
         imd_branch_output(&c->branch[up[i] ? IMD_RISING : IMD_FALLING], x[i], &out[i]);
@@ -572,7 +571,6 @@ static void test_hidden_swing(const imd_curve *c)
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
     double e_turns = 0, e_floor = 0, e_mean = 0;
     for (int i = 0; i < N; i++) {
-        double a, b;
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
         imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
         double truth = up[i] ? a : b;
@@ -581,7 +579,10 @@ static void test_hidden_swing(const imd_curve *c)
         e_mean += (0.5 * (a + b) - x[i]) * (0.5 * (a + b) - x[i]);
     }
     /* measured: rms 0.468 deg/s against the true branch's 0.320 and the mean
-     * of both's 1.571; with the hidden readings kept on the mean, 1.227 */
+     * of both's 1.571; with the hidden readings kept on the mean, 1.227.  (This
+     * record's swing passes third differences little changed: the swing's own
+     * difference, w, is guarded by the table, r in the fast swing and the
+     * gyros' counts, which third differences fail: 1.60 at 0.6 mV) */
     printf("hidden swing: rms %.3f deg/s against the true branch's %.3f and the mean of both's"
            " %.3f\n", sqrt(e_turns / N), sqrt(e_floor / N), sqrt(e_mean / N));
     CHECK(sqrt(e_turns / e_floor) < 1.7);
