@@ -458,11 +458,12 @@ done:
  * (516 bytes) held apart and only for a row that has some, its values only for
  * the stream's channels. */
 typedef struct row_slot {
-    char *text;         /* the cells passed through, each with its NUL */
+    char *text;         /* the text cells passed through (no unit: seldom any), each with its NUL */
     size_t cap;
     imd_flagset *flags; /* NULL or n = 0: none */
     signed char state[IMD_MAX_CHANNELS]; /* 0 a reading, 1 missing, 2 saturated */
-    double v[];         /* channels without a curve: v[c], and v[nch + c] the second column */
+    double v[];         /* channels without a curve: v[c], and v[nch + c] the second column;
+                           from v[2 nch], the numeric cells passed through, as read */
 } row_slot;
 
 enum { ROW_READING = 0, ROW_MISSING, ROW_SATURATED };
@@ -495,13 +496,15 @@ static void write_row(calib_run *r)
     imd_flagset flags = {0};
     if (w->flags)
         flags = *w->flags;
-    const char *t = w->text ? w->text : ""; /* (no text: no cells to pass) */
+    const char *t = w->text; /* (NULL: no text cells to pass) */
+    const double *num = &w->v[2 * r->map->n];
     for (size_t i = 0; i < r->npass; i++) {
-        if (r->pass_text[i])
+        if (r->pass_text[i]) {
             imd_out_text(r->out, t);
-        else
-            imd_out_cell(r->out, t); /* t_s and the like: a number as calib writes one */
-        t += strlen(t) + 1;
+            t += strlen(t) + 1;
+        } else {
+            imd_out_double(r->out, *num++); /* t_s and the like: a number as calib writes one */
+        }
     }
     for (int c = 0; c < r->map->n; c++) {
         const imd_sensor *sen = r->sensor[c];
@@ -604,28 +607,32 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             window = r.series[c].window;
     }
     r.nseries = nch;
-    r.nslot = window;
-    r.slot_size = sizeof(row_slot) + 2 * (size_t)nch * sizeof(double);
-    r.slots = calloc(r.nslot, r.slot_size);
     /* the header: the columns passed through, then the physical ones, then flags */
     int flags_col = imd_in_col(in, "flags");
     pass = calloc(ncols + 1, sizeof *pass);
     r.pass_text = calloc(ncols + 1, 1);
     names = calloc(ncols + 2 * (size_t)nch + 1, sizeof *names);
-    if (!r.slots || !pass || !r.pass_text || !names) {
+    if (!pass || !r.pass_text || !names) {
         st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
         goto done;
     }
-    size_t nnames = 0;
+    size_t nnames = 0, npass_num = 0;
     for (size_t i = 0; i < ncols; i++) {
         int is_code = 0;
         for (int c = 0; c < nch; c++)
             is_code |= map->col[c] == (int)i;
         if (!is_code && (int)i != flags_col) {
             r.pass_text[r.npass] = (char)imd_col_is_text(in->cols[i]);
+            npass_num += !r.pass_text[r.npass];
             pass[r.npass++] = (int)i;
             names[nnames++] = in->cols[i];
         }
+    }
+    r.nslot = window;
+    r.slot_size = sizeof(row_slot) + (2 * (size_t)nch + npass_num) * sizeof(double);
+    if (!(r.slots = calloc(r.nslot, r.slot_size))) {
+        st = imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
+        goto done;
     }
     for (int c = 0; c < nch; c++) {
         for (size_t i = 0; i < r.npass; i++) {
@@ -657,16 +664,19 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
         imd_flagset flags;
         if ((st = read_flags(in, flags_col, map, &flags, err)) != IMD_OK)
             goto done;
-        /* the cells passed through, copied: the row waits; a numeric one (a unit in its
-         * column's name) must be a number, as every stream's (docs/formats.md) */
-        size_t need = 1;
+        /* the cells passed through, kept: the row waits; a numeric one (a unit in its
+         * column's name) must be a number, as every stream's (docs/formats.md), and is
+         * kept as the number read (t_s's by imd_in_time_order, in t_prev) */
+        size_t need = 0;
+        double *num = &w->v[2 * nch];
         for (size_t i = 0; i < r.npass; i++) {
-            double v;
             int missing;
-            if (!r.pass_text[i] &&
-                (st = imd_in_double(in, (size_t)pass[i], &v, &missing, err)) != IMD_OK)
+            if (r.pass_text[i])
+                need += strlen(in->fields[pass[i]]) + 1;
+            else if (pass[i] == t_col)
+                *num++ = t_prev;
+            else if ((st = imd_in_double(in, (size_t)pass[i], num++, &missing, err)) != IMD_OK)
                 goto done;
-            need += strlen(in->fields[pass[i]]) + 1;
         }
         if (need > w->cap) {
             char *g = realloc(w->text, need);
@@ -677,7 +687,9 @@ imd_status imd_calib_stream(imd_calib_set *set, const imd_channel_map *map, imd_
             w->text = g;
             w->cap = need;
         }
-        for (size_t i = 0, at = 0; w->text && i < r.npass; i++) { /* (text: need > 1 here) */
+        for (size_t i = 0, at = 0; need && i < r.npass; i++) { /* (need: w->text is there) */
+            if (!r.pass_text[i])
+                continue;
             size_t len = strlen(in->fields[pass[i]]) + 1;
             memcpy(w->text + at, in->fields[pass[i]], len);
             at += len;

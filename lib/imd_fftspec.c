@@ -957,8 +957,8 @@ static void write_filtered(const imd_fftspec *fs, imd_out *out)
                 imd_out_double(out, fs->c[which[i]].data[r]);
             else if (imd_col_is_text(t->in.cols[i]))
                 imd_out_text(out, imd_table_cell(t, r, i));
-            else /* t_s and the columns not filtered: a number as fftspec writes one */
-                imd_out_cell(out, imd_table_cell(t, r, i));
+            else /* t_s and the columns not filtered: the number read, as fftspec writes one */
+                imd_out_double(out, imd_table_number(t, r, i));
         }
         if (flags_col < 0 && any_filled) {
             if (flagged)

@@ -225,15 +225,6 @@ int imd_col_is_text(const char *name)
     return !strchr(name, '_');
 }
 
-void imd_out_cell(imd_out *out, const char *text)
-{
-    double x;
-    if (imd_num_read(text, &x) == IMD_NUM_OK)
-        imd_out_double(out, x);
-    else
-        imd_out_text(out, text);
-}
-
 void imd_out_missing(imd_out *out)
 {
     separator(out);

@@ -61,15 +61,12 @@ void imd_out_int(imd_out *out, long value);
  * branch on the number of digits. */
 void imd_out_codes(imd_out *out, const int *codes, size_t n);
 /* A decimal that reads back to the same double (imd_format_double); a
- * non-finite value is written as an empty (missing) cell. */
+ * non-finite value is written as an empty (missing) cell.  A number passed
+ * through is written so, from the double read, never copied: 0.40000000000000002
+ * is written 0.4. */
 void imd_out_double(imd_out *out, double value);
 void imd_out_missing(imd_out *out);
 void imd_out_text(imd_out *out, const char *text);
-/* A numeric column's cell passed through from the input: a number (imd_num_read:
- * a plain decimal) written as imd_out_double writes it (0x... and 0.40000000000000002
- * are not copied: the one refused, the other written 0.4), anything else, an
- * empty cell among it, as imd_out_text writes it. */
-void imd_out_cell(imd_out *out, const char *text);
 /* A column without a unit (no '_' in its name: flags) holds text (docs/formats.md):
  * its cells pass through as they are. */
 int imd_col_is_text(const char *name);

@@ -30,8 +30,9 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
         return s;
     size_t nc = t->in.ncols;
     /* the columns whose names carry a unit hold numbers (docs/formats.md: only a column
-     * without one, flags, is text): each cell is checked here, used by the tool or not, so
-     * that no tool passes on or ignores a cell the format refuses */
+     * without one, flags, is text): each cell is read here, used by the tool or not, so
+     * that no tool passes on or ignores a cell the format refuses; the number is kept,
+     * for the tool and the pass-through, which need not read the text again */
     unsigned char *number = malloc(nc ? nc : 1);
     if (!number)
         goto oom;
@@ -40,12 +41,14 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
     int row;
     while ((row = imd_in_row(&t->in, err)) > 0) {
         if (grow((void **)&t->cell, &t->cap_cells, (t->nrows + 1) * nc, sizeof *t->cell) ||
+            grow((void **)&t->num, &t->cap_nums, (t->nrows + 1) * nc, sizeof *t->num) ||
             grow((void **)&t->line, &t->cap_lines, t->nrows + 1, sizeof *t->line))
             goto oom;
         for (size_t c = 0; c < nc; c++) {
-            double v;
+            double *num = &t->num[t->nrows * nc + c];
             int missing;
-            if (number[c] && imd_in_double(&t->in, c, &v, &missing, err)) {
+            *num = NAN; /* a text column's stays so */
+            if (number[c] && imd_in_double(&t->in, c, num, &missing, err)) {
                 row = -1;
                 goto refused;
             }
@@ -77,6 +80,7 @@ void imd_table_free(imd_table *t)
     imd_in_close(&t->in);
     free(t->arena);
     free(t->cell);
+    free(t->num);
     free(t->line);
     memset(t, 0, sizeof *t);
 }
@@ -85,9 +89,11 @@ void imd_table_drop_cells(imd_table *t)
 {
     free(t->arena);
     free(t->cell);
+    free(t->num);
     t->arena = NULL;
     t->cell = NULL;
-    t->arena_len = t->arena_cap = t->cap_cells = 0;
+    t->num = NULL;
+    t->arena_len = t->arena_cap = t->cap_cells = t->cap_nums = 0;
 }
 
 const char *imd_table_cell(const imd_table *t, size_t row, size_t col)
@@ -95,10 +101,23 @@ const char *imd_table_cell(const imd_table *t, size_t row, size_t col)
     return t->arena + t->cell[row * t->in.ncols + col];
 }
 
+double imd_table_number(const imd_table *t, size_t row, size_t col)
+{
+    return t->num[row * t->in.ncols + col];
+}
+
 imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t *missing,
                              imd_err *err)
 {
     *missing = 0;
+    if (!imd_col_is_text(t->in.cols[col])) { /* read by imd_table_read */
+        for (size_t r = 0; r < t->nrows; r++) {
+            out[r] = imd_table_number(t, r, col);
+            if (isnan(out[r]))
+                ++*missing;
+        }
+        return IMD_OK;
+    }
     for (size_t r = 0; r < t->nrows; r++) {
         int miss;
         imd_status s = imd_cell_double(imd_table_cell(t, r, col), t->in.name, t->line[r],

@@ -237,6 +237,9 @@ endforeach()
 # where it is (t_s 0.1 on line 3 was blamed for 0.7 missing)
 imd_cli(calib_time_hex 3 --one-line --stderr "(standard input):7: column 't_s': '0x1p-3' is hex, not a decimal number" -- sh -c "sed 's/^0.1,1,/0x1p-3,1,/' tests/data/codes-edge.csv | calib -q ${TINYSETS}")
 imd_cli(calib_time_canonical 0 --stdout-has same -- sh -c "sed -e 's/^0.1,1,/1e-1,1,/' -e 's/^0.2,2,/0.20000000000000001,2,/' -e 's/^0.3,3,/+.3,3,/' -e 's/^0.5,5,/0.50,5,/' tests/data/codes-edge.csv | calib -q ${TINYSETS} | grep -v '^#' > \"$IMD_WORK/a\" && grep -v '^#' tests/golden/calib_tiny.csv | cmp - \"$IMD_WORK/a\" && echo same")
+# two numeric columns passed through (frame as frame_n), each written from the number read for
+# it, in its place
+imd_cli(calib_pass_canonical 0 --stdout-has same -- sh -c "sed -e 's/,frame,/,frame_n,/' -e 's/^0.1,1,/1e-1,1.0e0,/' -e 's/^0.2,2,/0.20000000000000001,+2,/' -e 's/^0.4,4,/0.4,,/' tests/data/codes-edge.csv | calib -q ${TINYSETS} | grep -v '^#' > \"$IMD_WORK/a\" && grep -v '^#' tests/golden/calib_tiny.csv | sed -e 's/,frame,/,frame_n,/' -e 's/^0.4,4,/0.4,,/' | cmp - \"$IMD_WORK/a\" && echo same")
 imd_cli(fftspec_cell_hex 3 --one-line --stderr "(standard input):3: column 'x_V': '0x10' is hex, not a decimal number" -- sh -c "printf 't_s,x_V\\n0,1\\n0.1,0x10\\n0.2,3\\n0.3,4\\n' | fftspec -m filter --lowpass x_V=1")
 imd_cli(encode_code_hex 3 --one-line --stderr "(standard input):2: column 'p_code': '0x10' is not a code 0-4095 in decimal digits" -- sh -c "printf 't_s,p_code,q_code,r_code,ax_code,ay_code,az_code,dp_code,spare_code\\n0,0x10,2049,2050,2051,2052,2053,2054,2055\\n' | encode ${TINYS}")
 imd_cli(encode_code_exponent 3 --one-line --stderr "(standard input):2: column 'q_code': '1e3' is not a code 0-4095 in decimal digits" -- sh -c "printf 't_s,p_code,q_code,r_code,ax_code,ay_code,az_code,dp_code,spare_code\\n0,16,1e3,2050,2051,2052,2053,2054,2055\\n' | encode ${TINYS}")

@@ -559,9 +559,44 @@ static void test_time_steps(void)
                        "than a millionth of a step)");
 }
 
+/* a numeric column's cells are read once, by imd_table_read: the numbers it kept are the
+ * cells' (imd_table_numbers and fftspec's pass-through take them), a blank one NAN; a
+ * text column's are read from its text, and refused as imd_cell_double refuses them */
+static void test_table_numbers(void)
+{
+    const char *path = write_file("imd_test_table.csv", "t_s,x_V,flags\n"
+                                                         "0,0.40000000000000002,p:M\n"
+                                                         "0.1,,\n"
+                                                         "2.0e-1,-1.5E3,\n");
+    const char *text[3][2] = {{"0", "0.40000000000000002"}, {"0.1", ""}, {"2.0e-1", "-1.5E3"}};
+    imd_table t;
+    imd_err err = {0};
+    CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
+    CHECK_INT(t.nrows, 3);
+    for (size_t r = 0; r < 3; r++) {
+        for (size_t c = 0; c < 2; c++) {
+            double x = imd_table_number(&t, r, c);
+            CHECK(text[r][c][0] ? imd_test_same_bits(x, strtod(text[r][c], NULL)) : isnan(x));
+        }
+        CHECK(isnan(imd_table_number(&t, r, 2))); /* flags: text */
+    }
+    double x[3];
+    size_t missing;
+    CHECK_INT(imd_table_numbers(&t, 1, x, &missing, &err), IMD_OK);
+    CHECK_INT(missing, 1);
+    CHECK(x[0] == 0.4 && isnan(x[1]) && x[2] == -1500);
+    CHECK_INT(imd_table_numbers(&t, 0, x, &missing, &err), IMD_OK);
+    CHECK(missing == 0 && x[0] == 0 && x[1] == 0.1 && x[2] == 0.2);
+    CHECK_INT(imd_table_numbers(&t, 2, x, &missing, &err), IMD_EINPUT);
+    CHECK_INT(err.line, 2);
+    CHECK_STR(err.msg, "column 'flags': 'p:M' is not a number");
+    imd_table_free(&t);
+}
+
 int main(void)
 {
     test_time_steps();
+    test_table_numbers();
     test_write();
     test_codes();
     test_format_double();
