@@ -32,37 +32,41 @@ imd_status imd_table_read(imd_table *t, const char *path, imd_err *err)
     /* the columns whose names carry a unit hold numbers (docs/formats.md: only a column
      * without one, flags, is text): each cell is read here, used by the tool or not, so
      * that no tool passes on or ignores a cell the format refuses; the number is kept,
-     * for the tool and the pass-through, which need not read the text again */
-    unsigned char *number = malloc(nc ? nc : 1);
-    if (!number)
+     * for the tool and the pass-through, and its text not (nothing reads it again) */
+    t->text = malloc(nc ? nc : 1);
+    t->slot = malloc((nc ? nc : 1) * sizeof *t->slot);
+    if (!t->text || !t->slot)
         goto oom;
-    for (size_t c = 0; c < nc; c++)
-        number[c] = !imd_col_is_text(t->in.cols[c]);
+    for (size_t c = 0; c < nc; c++) {
+        t->text[c] = (unsigned char)imd_col_is_text(t->in.cols[c]);
+        t->slot[c] = t->text[c] ? t->ntext++ : t->nnum++;
+    }
     int row;
     while ((row = imd_in_row(&t->in, err)) > 0) {
-        if (grow((void **)&t->cell, &t->cap_cells, (t->nrows + 1) * nc, sizeof *t->cell) ||
-            grow((void **)&t->num, &t->cap_nums, (t->nrows + 1) * nc, sizeof *t->num) ||
+        if (grow((void **)&t->cell, &t->cap_cells, (t->nrows + 1) * t->ntext, sizeof *t->cell) ||
+            grow((void **)&t->num, &t->cap_nums, (t->nrows + 1) * t->nnum, sizeof *t->num) ||
             grow((void **)&t->line, &t->cap_lines, t->nrows + 1, sizeof *t->line))
             goto oom;
         for (size_t c = 0; c < nc; c++) {
-            double *num = &t->num[t->nrows * nc + c];
             int missing;
-            *num = NAN; /* a text column's stays so */
-            if (number[c] && imd_in_double(&t->in, c, num, &missing, err)) {
-                row = -1;
-                goto refused;
+            if (!t->text[c]) { /* a number, kept as one */
+                double *x = &t->num[t->nrows * t->nnum + t->slot[c]];
+                if (imd_in_double(&t->in, c, x, &missing, err)) {
+                    row = -1;
+                    goto refused;
+                }
+                continue;
             }
             size_t len = strlen(t->in.fields[c]) + 1;
             if (grow((void **)&t->arena, &t->arena_cap, t->arena_len + len, 1))
                 goto oom;
             memcpy(t->arena + t->arena_len, t->in.fields[c], len);
-            t->cell[t->nrows * nc + c] = t->arena_len;
+            t->cell[t->nrows * t->ntext + t->slot[c]] = t->arena_len;
             t->arena_len += len;
         }
         t->line[t->nrows++] = t->in.row_line;
     }
 refused:
-    free(number);
     if (row < 0) {
         s = err->status;
         imd_table_free(t);
@@ -70,7 +74,6 @@ refused:
     }
     return IMD_OK;
 oom:
-    free(number);
     imd_table_free(t);
     return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
 }
@@ -82,6 +85,8 @@ void imd_table_free(imd_table *t)
     free(t->cell);
     free(t->num);
     free(t->line);
+    free(t->text);
+    free(t->slot);
     memset(t, 0, sizeof *t);
 }
 
@@ -98,19 +103,23 @@ void imd_table_drop_cells(imd_table *t)
 
 const char *imd_table_cell(const imd_table *t, size_t row, size_t col)
 {
-    return t->arena + t->cell[row * t->in.ncols + col];
+    if (!t->text[col])
+        return NULL;
+    return t->arena + t->cell[row * t->ntext + t->slot[col]];
 }
 
 double imd_table_number(const imd_table *t, size_t row, size_t col)
 {
-    return t->num[row * t->in.ncols + col];
+    if (t->text[col])
+        return NAN;
+    return t->num[row * t->nnum + t->slot[col]];
 }
 
 imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t *missing,
                              imd_err *err)
 {
     *missing = 0;
-    if (!imd_col_is_text(t->in.cols[col])) { /* read by imd_table_read */
+    if (!t->text[col]) { /* read by imd_table_read */
         for (size_t r = 0; r < t->nrows; r++) {
             out[r] = imd_table_number(t, r, col);
             if (isnan(out[r]))

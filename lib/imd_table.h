@@ -1,9 +1,9 @@
 /* imd_table: a whole stream in memory, for the tools that need every sample
- * at once (a Fourier transform does).  The cells are kept as read, and each
- * numeric cell as the number it was read as (it is read once: checked,
- * handed to the tool and passed through from that double), so that columns
- * a tool does not change pass through (the same numbers, in the strict form;
- * text to the byte). */
+ * at once (a Fourier transform does).  A numeric column's cells are kept as
+ * the numbers they were read as (each read once: checked, handed to the tool
+ * and passed through from that double), a text column's (flags) as read, so
+ * that columns a tool does not change pass through (the same numbers, in the
+ * strict form; text to the byte).  A numeric cell's text is not kept. */
 #ifndef IMD_TABLE_H
 #define IMD_TABLE_H
 
@@ -14,11 +14,14 @@
 typedef struct imd_table {
     imd_in in;       /* the provenance, metadata and header, still held */
     size_t nrows;
-    char *arena;     /* every cell, NUL-terminated */
+    size_t ntext, nnum; /* the text columns (imd_col_is_text) and the numeric ones */
+    unsigned char *text; /* in.ncols: 1 for a text column */
+    size_t *slot;    /* in.ncols: a column's place in a row of its kind's (cell or num) */
+    char *arena;     /* the text columns' cells, NUL-terminated */
     size_t arena_len, arena_cap;
-    size_t *cell;    /* nrows * in.ncols offsets into arena */
-    double *num;     /* nrows * in.ncols: a numeric column's cells as numbers (NAN: blank),
-                        a text column's NAN; 8 bytes a cell (docs/performance.md) */
+    size_t *cell;    /* nrows * ntext offsets into arena */
+    double *num;     /* nrows * nnum: the numeric columns' cells as numbers (NAN: blank);
+                        8 bytes a cell, their text dropped (docs/performance.md) */
     long *line;      /* the line each row starts on */
     size_t cap_cells, cap_nums, cap_lines;
 } imd_table;
@@ -29,6 +32,7 @@ typedef struct imd_table {
 imd_status imd_table_read(imd_table *t, const char *path, imd_err *err);
 void imd_table_free(imd_table *t);
 
+/* A text column's cell as read; a numeric column's text is not kept: NULL. */
 const char *imd_table_cell(const imd_table *t, size_t row, size_t col);
 
 /* A numeric column's cell as read (NAN: blank); a text column's is NAN. */

@@ -560,34 +560,41 @@ static void test_time_steps(void)
 }
 
 /* a numeric column's cells are read once, by imd_table_read: the numbers it kept are the
- * cells' (imd_table_numbers and fftspec's pass-through take them), a blank one NAN; a
- * text column's are read from its text, and refused as imd_cell_double refuses them */
+ * cells' (imd_table_numbers and fftspec's pass-through take them), a blank one NAN, and
+ * their text is not kept (imd_table_cell: NULL); a text column's cells are kept as read
+ * (a second one, between the numeric columns, to place each in its own kind's row), read
+ * as numbers from their text and refused as imd_cell_double refuses them */
 static void test_table_numbers(void)
 {
-    const char *path = write_file("imd_test_table.csv", "t_s,x_V,flags\n"
-                                                         "0,0.40000000000000002,p:M\n"
-                                                         "0.1,,\n"
-                                                         "2.0e-1,-1.5E3,\n");
-    const char *text[3][2] = {{"0", "0.40000000000000002"}, {"0.1", ""}, {"2.0e-1", "-1.5E3"}};
+    const char *path = write_file("imd_test_table.csv", "t_s,note,x_V,flags\n"
+                                                         "0,a b,0.40000000000000002,p:M\n"
+                                                         "0.1,,,\n"
+                                                         "2.0e-1,\"c,d\",-1.5E3,x:F\n");
+    const char *number[3][2] = {{"0", "0.40000000000000002"}, {"0.1", ""}, {"2.0e-1", "-1.5E3"}};
+    const char *text[3][2] = {{"a b", "p:M"}, {"", ""}, {"c,d", "x:F"}};
     imd_table t;
     imd_err err = {0};
     CHECK_INT(imd_table_read(&t, path, &err), IMD_OK);
     CHECK_INT(t.nrows, 3);
+    CHECK(t.nnum == 2 && t.ntext == 2);
     for (size_t r = 0; r < 3; r++) {
-        for (size_t c = 0; c < 2; c++) {
+        for (size_t k = 0; k < 2; k++) {
+            size_t c = 2 * k; /* t_s, x_V */
             double x = imd_table_number(&t, r, c);
-            CHECK(text[r][c][0] ? imd_test_same_bits(x, strtod(text[r][c], NULL)) : isnan(x));
+            CHECK(number[r][k][0] ? imd_test_same_bits(x, strtod(number[r][k], NULL)) : isnan(x));
+            CHECK(imd_table_cell(&t, r, c) == NULL);
+            CHECK(isnan(imd_table_number(&t, r, c + 1))); /* note, flags: text */
+            CHECK_STR(imd_table_cell(&t, r, c + 1), text[r][k]);
         }
-        CHECK(isnan(imd_table_number(&t, r, 2))); /* flags: text */
     }
     double x[3];
     size_t missing;
-    CHECK_INT(imd_table_numbers(&t, 1, x, &missing, &err), IMD_OK);
+    CHECK_INT(imd_table_numbers(&t, 2, x, &missing, &err), IMD_OK);
     CHECK_INT(missing, 1);
     CHECK(x[0] == 0.4 && isnan(x[1]) && x[2] == -1500);
     CHECK_INT(imd_table_numbers(&t, 0, x, &missing, &err), IMD_OK);
     CHECK(missing == 0 && x[0] == 0 && x[1] == 0.1 && x[2] == 0.2);
-    CHECK_INT(imd_table_numbers(&t, 2, x, &missing, &err), IMD_EINPUT);
+    CHECK_INT(imd_table_numbers(&t, 3, x, &missing, &err), IMD_EINPUT);
     CHECK_INT(err.line, 2);
     CHECK_STR(err.msg, "column 'flags': 'p:M' is not a number");
     imd_table_free(&t);
