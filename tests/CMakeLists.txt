@@ -175,6 +175,7 @@ imd_cli(fftspec_partitions 0 --stdout-has "ok 0-3.1 1.6-4.7 3.2-6.3" -- ${FSC} p
 imd_cli(fftspec_peaks_hann 0 --stdout-has ok -- sh -c "fftspec -m peaks -w hann tests/data/tones.csv | grep -c '^[ab]_' | grep -qx 2 && echo ok")
 imd_cli(fftspec_lowpass 0 --stdout-has ok -- ${FSC} lowpass)
 imd_cli(fftspec_passthrough 0 --stdout-has same -- ${FSC} passthrough)
+imd_cli(fftspec_flags_pass 0 --stdout-has "[p:X][][q:R][]" -- ${FSC} flags_pass)
 imd_cli(fftspec_history 0 --stdout fftspec_history.txt -- ${FSC} history)
 imd_cli(fftspec_bias 0 --stdout-has ok -- ${FSC} bias)
 imd_cli(fftspec_outside_window 0 --stdout-has ok -- ${FSC} outside)

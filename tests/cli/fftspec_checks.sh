@@ -24,6 +24,10 @@ passthrough) # columns that are not filtered pass as the same doubles, written a
   grep -qx '3,2.91909925996958' "$IMD_WORK/a" &&
     paste -d, "$IMD_WORK/a" "$IMD_WORK/b" | awk -F, '{ n++; if ($1 != $3 || $2 != $4) bad++ }
       END { if (n == 64 && !bad) print "same" }' ;;
+flags_pass) # a text column (flags) passes as read on the rows the filter fills nothing in
+  printf 't_s,p_rad_s,flags\n0,1,p:X\n0.1,2,\n0.2,3,q:R\n0.3,4,\n' > "$IMD_WORK/in"
+  fftspec -q -m filter --lowpass p_rad_s=2 "$IMD_WORK/in" > "$IMD_WORK/out" || exit 1
+  rows < "$IMD_WORK/out" | awk -F, '{ n++; f = f "[" $3 "]" } END { if (n == 4) print f }' ;;
 outside) # a low-pass inside [2, 4.5] s leaves the samples outside the window as they were
   fftspec -m filter --t0 2 --t1 4.5 --lowpass b_V=2 $tones | rows > "$IMD_WORK/a"
   rows < $tones | paste -d, - "$IMD_WORK/a" | awk -F, '
