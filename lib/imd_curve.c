@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include "imd_steffen.h"
 #include "imd_stream.h"
@@ -174,43 +175,9 @@ static int push_point(point **p, size_t *n, size_t *cap, point x)
     return 0;
 }
 
-/* The k-th smallest of a[0..n) (k < n), the value a sort would put at a[k]: Hoare's
- * selection, a[] reordered.  The noise estimates take 49 medians of 60 values at a
- * record's start, which qsort, through its comparison function, made a quarter of a
- * drop's calib. */
-static double kth_smallest(double *a, size_t n, size_t k)
-{
-    size_t lo = 0, hi = n - 1;
-    while (lo < hi) {
-        double pivot = a[lo + (hi - lo) / 2];
-        size_t i = lo, j = hi;
-        while (i <= j) {
-            while (a[i] < pivot)
-                i++;
-            while (a[j] > pivot)
-                j--;
-            if (i <= j) {
-                double t = a[i];
-                a[i] = a[j], a[j] = t;
-                i++;
-                if (j == 0)
-                    break;
-                j--;
-            }
-        }
-        if (k <= j)
-            hi = j;
-        else if (k >= i)
-            lo = i;
-        else
-            return a[k]; /* between the two halves: equal to the pivot */
-    }
-    return a[k];
-}
-
 /* The median of the nonzero steps of the input (0 when there is none; -1
- * when out of memory).  qsort: a file of 100,000 rows took 10 s of CPU with
- * the insertion sort that was here. */
+ * when out of memory), by GSL's selection: a file of 100,000 rows took 10 s
+ * of CPU with the insertion sort that was here. */
 static double median_step(const point *p, size_t n)
 {
     if (n < 2)
@@ -224,7 +191,7 @@ static double median_step(const point *p, size_t n)
             d[m++] = fabs(p[i].in - p[i - 1].in);
     double med = 0;
     if (m)
-        med = kth_smallest(d, m, m / 2);
+        med = gsl_stats_select(d, 1, m, m / 2);
     free(d);
     return med;
 }
@@ -554,7 +521,7 @@ static void noise_start(imd_series *s, uint64_t upto)
             }
             d[i] = fabs(sum);
         }
-        double med = kth_smallest(d, (size_t)nd, (size_t)nd / 2);
+        double med = gsl_stats_select(d, 1, (size_t)nd, (size_t)nd / 2);
         s->spread[o] = med > 1e-3 * s->step_in ? med : 1e-3 * s->step_in;
     }
     noise_sigma(s);
@@ -627,11 +594,18 @@ static void noise_update(imd_series *s, double m)
  * at w, with w = pi over the readings between turns (a half period):
  * a = 1 + 2 cos w in place of 3, and the third difference itself as w goes
  * to 0. */
-/* Reading q's step against its branch beyond the noise (squared, 100 times). */
+/* A step from `before` to `now` against the branch of sign sgn (+1 rising) beyond the
+ * noise's tol, squared, 100 times (place() and swing_branches() alike); place_against:
+ * reading q's. */
+static inline double step_against(double sgn, double before, double now, double tol)
+{
+    double back = sgn * (before - now) - tol;
+    return back > 0 ? 100 * back * back : 0;
+}
+
 static inline double place_against(const double *x, const double *sgn, int q, double tol)
 {
-    double back = sgn[q] * (x[q - 1] - x[q]) - tol;
-    return back > 0 ? 100 * back * back : 0;
+    return step_against(sgn[q], x[q - 1], x[q], tol);
 }
 
 /* The cost terms that end at reading q of the neighbourhood: its step
@@ -1247,9 +1221,8 @@ static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64
      * bit 2; the first three readings' states cost their steps against */
     for (int st = 0; st < 8; st++) {
         int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
-        double back1 = (b1 == IMD_RISING ? 1 : -1) * (x[0][b0] - x[1][b1]) - tol;
-        double back2 = (b2 == IMD_RISING ? 1 : -1) * (x[1][b1] - x[2][b2]) - tol;
-        cost[st] = (back1 > 0 ? 100 * back1 * back1 : 0) + (back2 > 0 ? 100 * back2 * back2 : 0);
+        cost[st] = step_against(b1 == IMD_RISING ? 1 : -1, x[0][b0], x[1][b1], tol) +
+                   step_against(b2 == IMD_RISING ? 1 : -1, x[1][b1], x[2][b2], tol);
     }
     for (int q = 3; q < nv; q++) {
         for (int st = 0; st < 8; st++)
@@ -1259,8 +1232,8 @@ static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64
             int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
             for (int b3 = 0; b3 < 2; b3++) {
                 double d = x[q][b3] - a * (x[q - 1][b2] - x[q - 2][b1]) - x[q - 3][b0];
-                double back = (b3 == IMD_RISING ? 1 : -1) * (x[q - 1][b2] - x[q][b3]) - tol;
-                double c = cost[st] + d * d + (back > 0 ? 100 * back * back : 0);
+                double c = cost[st] + d * d +
+                           step_against(b3 == IMD_RISING ? 1 : -1, x[q - 1][b2], x[q][b3], tol);
                 int to = (st << 1 & 7) | b3;
                 if (c < next[to])
                     next[to] = c, from[q][to] = (unsigned char)st;

@@ -951,12 +951,13 @@ static void write_filtered(const imd_fftspec *fs, imd_out *out)
         if (flagged)
             imd_flags_write(&f, order, 0, cell, sizeof cell);
         for (size_t i = 0; i < nc; i++) {
+            const char *text;
             if ((int)i == flags_col && flagged)
                 imd_out_text(out, cell);
             else if (which[i] >= 0)
                 imd_out_double(out, fs->c[which[i]].data[r]);
-            else if (imd_col_is_text(t->in.cols[i]))
-                imd_out_text(out, imd_table_cell(t, r, i));
+            else if ((text = imd_table_cell(t, r, i))) /* a text column's cell, as read */
+                imd_out_text(out, text);
             else /* t_s and the columns not filtered: the number read, as fftspec writes one */
                 imd_out_double(out, imd_table_number(t, r, i));
         }

@@ -10,6 +10,7 @@
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include "imd_axes.h"
 #include "imd_ini.h"
@@ -539,12 +540,6 @@ static const char *nonfinite_quantity(const imd_kin_state *s)
     return NULL;
 }
 
-static int by_value(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The integration's refusal at t, for the cause fmt gives.  Its cause is a sample far out of
  * its range (the signals are finite numbers: imd_kin_signals_load), so the message names, by
  * its line, the sample that stands out most from its channel (|x| over the channel's median
@@ -567,8 +562,7 @@ static imd_status refuse_at(const imd_kin_signals *s, double t, imd_err *err, co
             continue;
         for (size_t i = 0; i < s->n; i++)
             abs_x[i] = fabs(s->x[k][i]);
-        qsort(abs_x, s->n, sizeof *abs_x, by_value);
-        double median = fmax(abs_x[s->n / 2], DBL_MIN);
+        double median = fmax(gsl_stats_select(abs_x, 1, s->n, s->n / 2), DBL_MIN);
         for (size_t i = 0; i <= hi; i++)
             if (fabs(s->x[k][i]) / median > most)
                 most = fabs(s->x[k][i]) / median, at = i, ch = k;

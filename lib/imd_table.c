@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_statistics_double.h>
+
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
 {
     if (need <= *cap)
@@ -138,12 +140,6 @@ imd_status imd_table_numbers(const imd_table *t, size_t col, double *out, size_t
     return IMD_OK;
 }
 
-static int by_value(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* Times that are not uniform (row `drift` is the first off the line from the first
  * time to the last by more than tol): the row where the step breaks, against the
  * record's step (the median step, which a few missing or extra rows do not move),
@@ -158,8 +154,8 @@ static imd_status off_step(const imd_table *t, const double *times, size_t drift
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     for (size_t r = 0; r < n; r++)
         d[r] = times[r + 1] - times[r];
-    qsort(d, n, sizeof *d, by_value);
-    double med = n % 2 ? d[n / 2] : d[n / 2 - 1] / 2 + d[n / 2] / 2;
+    double hi = gsl_stats_select(d, 1, n, n / 2);
+    double med = n % 2 ? hi : gsl_stats_select(d, 1, n, n / 2 - 1) / 2 + hi / 2;
     free(d);
     /* each step holds the rounding of two times: twice the tolerance of one */
     size_t r = 1;
