@@ -364,9 +364,8 @@ enum {
     PLACE_MARGIN = 4,   /* readings either side of the candidates that judge them */
     SETTLE = PLACE_REACH + PLACE_MARGIN,
     HIDDEN_LEAST = 4,   /* readings a segment needs to be judged hidden by the noise */
-    STILL_LEAST = 8,    /* readings it needs to be judged still (still_step(): its ends,
-                           three readings each, clear of the step between them; with none,
-                           only the input-noise table's demo p at 3 mV moved, 1.06 to 1.08) */
+    STILL_LEAST = 8,    /* readings it needs to be judged still (still_step(): two sides
+                           and a line to tell from them) */
     PLACE_MAX = PLACE_BACK + 2 * PLACE_REACH + 2 * PLACE_MARGIN + 3,
     /* the chain over the hidden readings (chain_block()): its blocks, the
      * readings of its span before a block, the span, the level's half width,
@@ -405,10 +404,7 @@ static const double TURN_SIGMAS = 6, TURN_SIGMAS_LEAST = 4, TURN_LOOP = 0.8, STE
 /* The placement's smoothness follows the swing where the inputs' third
  * differences are more than SWING_NOISE times the noise's (place()). */
 static const double SWING_NOISE = 2;
-/* A still segment's input moves less than STILL_MOTION of the loop's width
- * (still_step()). */
-static const double STILL_MOTION = 0.15;
-/* ... and the loop is wider than STILL_CODES converter steps: a narrower one's
+/* A still segment's loop is wider than STILL_CODES converter steps: a narrower one's
  * step is also what a slow input crossing a code or two takes. */
 static const double STILL_CODES = 3;
 /* Where no swing shows, the placement fits a quadratic through the
@@ -864,34 +860,55 @@ static double noise_tau(const imd_series *s, double w)
 }
 
 /* A segment whose input stood still while its branch changed (docs/calib.md,
- * step 7): m takes a step of about the loop's width from one reading with a
- * value to the next (more than the loop less the noise) and otherwise stays
- * (m's ends, the step taken out, within STILL_MOTION of the loop; each end
- * the mean of three readings).  On a loop that lags, a change of branch
- * moves m onward, which the zigzag reads as the input's motion: its turn
- * comes only when m steps back, and the readings between are on the wrong
- * branch.  Each of them shows its branch (the step is beyond the noise); the
- * chain reads them (chain_block()).  [a, z) is within what the ring keeps
- * (a no earlier than the oldest reading not taken) and holds at least
- * STILL_LEAST readings with a value: judge_segment() sees to both. */
+ * step 7): m steps by about the loop's width and otherwise stays.  On a loop
+ * that lags, a change of branch moves m onward, which the zigzag reads as the
+ * input's motion: its turn comes only when m steps back, and the readings
+ * between are on the wrong branch.  Each of them shows its branch (the step
+ * is beyond the noise); the chain reads them (chain_block()).  The step is
+ * where m's mean before and after differ the most for their counts (the
+ * statistic of a change in the mean, |difference| sqrt(n_before n_after)):
+ * still, when that difference is more than the loop less the noise (the
+ * change may show half in each of two readings: one reading's step would
+ * miss it) and the two means leave less squared residual than a line
+ * through the segment does (a swing's ramp, which a step's two means also
+ * split, is a line's).  [a, z) is within what the ring keeps (a no earlier
+ * than the oldest reading not taken) and holds at least STILL_LEAST readings
+ * with a value: judge_segment() sees to both. */
 static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
 {
-    double prev = NAN, step = 0, rise = 0, head = 0, tail[3] = {0};
+    /* the sums of the values' index q, m and their products (q counts values only) */
+    double sq = 0, sqq = 0, sm = 0, smm = 0, sqm = 0, lo = INFINITY, hi = -INFINITY;
     int n = 0;
     for (uint64_t i = a; i < z; i++) {
         double m = midpoint(s, i);
         if (isnan(m))
             continue;
-        if (!isnan(prev) && fabs(m - prev) > step)
-            step = fabs(m - prev), rise = m - prev;
-        if (n < 3)
-            head += m;
-        tail[n % 3] = m;
-        prev = m;
+        sq += n, sqq += (double)n * n, sm += m, smm += m * m, sqm += n * m;
+        lo = m < lo ? m : lo, hi = m > hi ? m : hi;
         n++;
     }
-    double motion = (tail[0] + tail[1] + tail[2] - head) / 3 - rise;
-    return step > loop - s->sigma && fabs(motion) < STILL_MOTION * loop;
+    if (!(hi - lo > loop - s->sigma))
+        return 0; /* (no two means differ by more than m's range) */
+    /* (the statistic squared: the same split) */
+    double before = 0, best = 0, rise = 0, sum_before = 0;
+    int split = 0, q = 0;
+    for (uint64_t i = a; i < z && q < n - 1; i++) {
+        double m = midpoint(s, i);
+        if (isnan(m))
+            continue;
+        before += m, q++;
+        double d = (sm - before) / (n - q) - before / q;
+        double stat = d * d * ((double)q * (n - q));
+        if (stat > best)
+            best = stat, rise = d, split = q, sum_before = before;
+    }
+    if (!split || !(fabs(rise) > loop - s->sigma))
+        return 0;
+    double after = sm - sum_before;
+    double two_means = smm - sum_before * sum_before / split - after * after / (n - split);
+    double sxx = sqq - sq * sq / n, sxy = sqm - sq * sm / n;
+    double line = smm - sm * sm / n - sxy * sxy / sxx;
+    return two_means < line;
 }
 
 /* The noise hides the loop in a segment when the threshold of a turn is more

@@ -180,6 +180,11 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
                 worst[c] = fmax(worst[c], turns);
                 worst_vs_seed[c] = fmax(worst_vs_seed[c], r[c].turns / r[c].seed);
             }
+            /* a swing's ramp is not a still stretch (still_step()'s line): with the
+             * input noise, q in the slow swing at 3 mV measured 1.88 times the
+             * floor, 2.02 with the ramps there judged still */
+            if (input_noise && !strcmp(motions[mi].name, "slow") && noises_mV[ni] == 3)
+                CHECK(r[1].turns / r[1].floor < 1.95);
             printf("\n");
         }
     printf("goals met: gyros %d of %d, accelerometers %d of %d; mean ratio, turns against the seed's:"
@@ -226,11 +231,13 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
      * where the hidden readings' moments show the input's own motion (66);
      * the gyros' counts (both tables) and r's worst over the floor with the
      * mean of both, not the swing's branches, where the moments fit no chain
-     * (69 and 42 cases; r 2.36) */
+     * (69 and 42 cases; r 2.36); the gyros' count and r's worst over the floor
+     * with one reading's step and the ends' motion as the test of a still
+     * stretch (71 cases; r 1.99) */
     if (!input_noise) {
-        CHECK(met[0] >= 71);
+        CHECK(met[0] >= 72);
         CHECK(met[1] >= 68);
-        static const double most[NCH] = {1.6, 1.55, 2.1, 2.05, 1.1, 1.6};
+        static const double most[NCH] = {1.6, 1.55, 1.45, 2.05, 1.1, 1.6};
         static const double most_vs_seed[NCH] = {0.62, 0.67, 0.95, 1.0, 1.06, 1.0};
         for (int c = 0; c < NCH; c++) {
             CHECK(worst[c] <= most[c]);
@@ -444,35 +451,55 @@ static void test_hidden(const imd_curve *c)
 
 /* An input still against a loop ten times the noise, its branch changing now
  * and then (a chance of 0.02 from one reading to the next; noise at the
- * converter of 0.1 of the loop's height, a fifth of its half width: r's in
- * the small swing at 0.6 mV is about a third).  On this loop, which lags, each
- * change of branch moves m onward, which the zigzag reads as the input's
- * motion: it turns only when m steps back, and the readings between are on
- * the wrong branch.  Judged still (still_step()), they are read by the chain,
- * each from the readings about it. */
-static void test_still(const imd_curve *c)
+ * converter of 0.1 of the loop's height, a fifth of its half width); then,
+ * over six seeds, changing more often against noise of 0.16 of the loop's
+ * height (a chance of 0.08; r's in the small swing at 0.6 mV), where a change
+ * of branch often shows half in each of two readings.  On this loop, which
+ * lags, each change of branch moves m onward, which the zigzag reads as the
+ * input's motion: it turns only when m steps back, and the readings between
+ * are on the wrong branch.  Judged still (still_step()), they are read by the
+ * chain, each from the readings about it. */
+static void still_case(const imd_curve *c, unsigned long seed, double change, double noise,
+                       double *e_turns, double *e_floor, int *wrong)
 {
     static double out[N], in[N];
     static int outside[N], rising[N];
-    held(c, 41, 0.02, 0.1, N, out, rising, NULL);
+    held(c, seed, change, noise, N, out, rising, NULL);
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
-    double e_turns = 0, e_floor = 0;
-    int wrong = 0;
     for (int i = 0; i < N; i++) {
         double a, b;
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
         imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
         double truth = rising[i] ? a : b;
-        e_floor += (truth - 50) * (truth - 50);
-        e_turns += (in[i] - 50) * (in[i] - 50);
-        wrong += fabs(in[i] - truth) > 0.5 * fabs(a - b);
+        *e_floor += (truth - 50) * (truth - 50);
+        *e_turns += (in[i] - 50) * (in[i] - 50);
+        *wrong += fabs(in[i] - truth) > 0.5 * fabs(a - b);
     }
-    /* measured: rms 0.721 deg/s against the true branch's 0.296, 26 readings
-     * nearer the other branch; not judged still, 1.377 and 120 */
+}
+
+static void test_still(const imd_curve *c)
+{
+    double e_turns = 0, e_floor = 0;
+    int wrong = 0;
+    still_case(c, 41, 0.02, 0.1, &e_turns, &e_floor, &wrong);
+    /* measured: rms 0.808 deg/s against the true branch's 0.296, 32 of the 600
+     * readings nearer the other branch (0.721 and 26 with one reading's step
+     * and the ends' motion as the test, before 2026-12-15 night); not judged
+     * still, 1.377 and 120 */
     printf("still: rms %.3f deg/s against the true branch's %.3f; %d of %d readings nearer the"
            " other branch\n", sqrt(e_turns / N), sqrt(e_floor / N), wrong, N);
     CHECK(sqrt(e_turns / e_floor) < 3.4);
     CHECK(wrong < 60);
+    e_turns = e_floor = 0, wrong = 0;
+    for (unsigned long seed = 41; seed < 47; seed++)
+        still_case(c, seed, 0.08, 0.16, &e_turns, &e_floor, &wrong);
+    /* measured: 1.93 times the true branch's rms, 267 of the 3600 readings
+     * nearer the other branch; with one reading's step and the ends' motion
+     * as the test 3.48 and 1027 */
+    printf("still, changing often: rms %.2f times the true branch's; %d of %d readings nearer the"
+           " other branch\n", sqrt(e_turns / e_floor), wrong, 6 * N);
+    CHECK(sqrt(e_turns / e_floor) < 2.4);
+    CHECK(wrong < 450);
 }
 
 /* Where the noise hides the loop but the branch holds for runs of readings
@@ -747,7 +774,7 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
     /* (the noise's turns: most of them; with none, this signal's curve work ran at 16
      * M readings/s, against 21) */
     CHECK(unplaced > turns / 2 && unplaced < turns);
-    CHECK(hash == 0xcf442d9a765dde28u);
+    CHECK(hash == 0x542730612baac4e9u);
 }
 
 int main(void)
