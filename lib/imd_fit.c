@@ -110,6 +110,15 @@ typedef struct fit_ctx {
     gsl_vector *last_f, *fd_f;
 } fit_ctx;
 
+/* The stream's line of the sample nearest time t (0: not known), for a message. */
+static long line_at(const imd_kin_signals *sig, double t)
+{
+    if (!sig->line || !(t >= sig->t[0]))
+        return 0;
+    double i = round((t - sig->t[0]) * sig->per_dt);
+    return sig->line[i < (double)(sig->n - 1) ? (size_t)i : sig->n - 1];
+}
+
 /* Run the kinematics with the free corrections x into k. */
 static imd_status run(fit_ctx *x, const double *par, imd_fit_track *k)
 {
@@ -124,7 +133,8 @@ static imd_status run(fit_ctx *x, const double *par, imd_fit_track *k)
     if (st)
         return st;
     if (kr.stopped_theta)
-        return imd_err_set(x->err, IMD_EINPUT, NULL, 0,
+        return imd_err_set(x->err, IMD_EINPUT, x->sig->name[0] ? x->sig->name : NULL,
+                           line_at(x->sig, kr.t_end),
                            "the kinematics stopped at theta = %.2f deg (t = %g s) with the "
                            "corrections tried: no fit",
                            kr.theta_stop * 180 / M_PI, kr.t_end);
@@ -411,10 +421,23 @@ static imd_status sensor_covariance(fit_ctx *x, const gsl_matrix *J, const gsl_m
         x->cfg.theta0 = theta0 + gsl_ran_gaussian(rng, x->f->attitude_sd);
         if ((st = imd_kin_signals_init(&noisy, n, sig->t, xs, x->err)) != IMD_OK)
             break;
+        /* (the record's name and lines, lent for a message) */
+        memcpy(noisy.name, sig->name, sizeof noisy.name);
+        noisy.line = sig->line;
         x->sig = &noisy;
         st = run(x, r->value, &x->scratch);
         x->sig = sig;
+        noisy.line = NULL;
         imd_kin_signals_free(&noisy);
+        if (st && x->err) {
+            /* a realisation, not the record, failed: say which */
+            char cause[IMD_ERR_MSG], file[sizeof x->err->file];
+            memcpy(cause, x->err->msg, sizeof cause);
+            memcpy(file, x->err->file, sizeof file);
+            imd_err_set(x->err, st, file[0] ? file : NULL, x->err->line,
+                        "in realisation %d of %d of the sensors' noise and the initial attitude "
+                        "(the standard errors): %s", m + 1, x->f->mc, cause);
+        }
         if (st)
             break;
         residuals(x, &x->scratch, x->fd_f);

@@ -496,6 +496,9 @@ imd_cli(kinfit_no_dp 3 --one-line --stderr "kinfit: too few valid Pitot samples:
 imd_cli(kinfit_unseen 3 --one-line --stderr "kinfit: the residuals do not see the correction of az_m_s2" -- sh -c "${KINFIT_ALWAYS} && ${KINFIT_IN} | kinfit --free ax,ay,az --weight pitot=0 --drop $IMD_WORK/always.ini")
 imd_cli(kinfit_alike 3 --one-line --stderr "kinfit: the residuals cannot tell the correction of ax_m_s2 from the others' (standard error 1.13" -- sh -c "${KINFIT_IN} | kinfit --t1 10.5 --free ax,ay,p,q --weight pitot=0,vcp=0 --drop drops/demo/demo.ini")
 imd_cli(kinfit_not_converged 3 --one-line --stderr "kinfit: the fit did not converge in 1 iteration (7 runs of the kinematics): no result" -- sh -c "${KINFIT_IN} | kinfit --max-iter 1 --start ax=3 --drop drops/demo/demo.ini")
+# a realisation of the standard errors' Monte Carlo that the kinematics cannot follow (the
+# initial attitude drawn with a standard deviation of 60 deg): named, with the record's line
+imd_cli(kinfit_mc_stopped 3 --one-line --stderr "kinfit: (standard input):424: in realisation 10 of 20 of the sensors' noise and the initial attitude (the standard errors): the kinematics stopped at theta = 89.73 deg (t = 39.3 s)" -- sh -c "${KINFIT_IN} | kinfit -q --attitude-sd 60 --drop drops/demo/demo.ini")
 imd_cli(kinfit_short_window 3 --one-line --stderr "kinfit: the rigid-body window 39-40.5 s holds 16 rows, 20 needed (no fit)" -- sh -c "${KINFIT_IN} | kinfit --t0 39 --drop drops/demo/demo.ini")
 imd_cli(kinfit_no_drop 2 --one-line --stderr "kinfit: --drop FILE is required" -- kinfit tests/golden/calib_demo.csv)
 imd_cli(kinfit_bad_free 2 --one-line --stderr "option '--free': 'dp' is not one of p q r ax ay az" -- kinfit --free ax,dp --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
