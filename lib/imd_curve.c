@@ -479,6 +479,17 @@ static double midpoint(const imd_series *s, uint64_t k)
     return 0.5 * (s->r[slot(s, k)] + s->f[slot(s, k)]);
 }
 
+/* Readings [from, to) take the branch `direction` (IMD_RISING, IMD_FALLING, -1: none).  (The
+ * array and the mask in locals: a store through a char may alias *s, and would make the
+ * loop reload both.) */
+static void branch_fill(imd_series *s, uint64_t from, uint64_t to, int direction)
+{
+    signed char *branch = s->branch;
+    const uint64_t mask = s->ring - 1;
+    for (uint64_t i = from; i < to; i++)
+        branch[i & mask] = (signed char)direction;
+}
+
 static void noise_sigma(imd_series *s)
 {
     /* 1 / (0.67449 sqrt(C(2n, n))), n = 2..8: the median of |N(0, 1)| is 0.67449 */
@@ -979,8 +990,10 @@ static int judge_segment(imd_series *s, uint64_t a, uint64_t z, int verdict)
         verdict = segment_verdict(s, a, z, 0);
     if (verdict != SEGMENT_STILL && verdict != SEGMENT_HIDDEN)
         return 0;
+    unsigned char *blind = s->blind;
+    const uint64_t mask = s->ring - 1;
     for (uint64_t i = a > s->popped ? a : s->popped; i < z; i++)
-        s->blind[slot(s, i)] = 1;
+        blind[i & mask] = 1;
     return 1;
 }
 
@@ -990,10 +1003,8 @@ static int judge_segment(imd_series *s, uint64_t a, uint64_t z, int verdict)
 static void label(imd_series *s, int direction, uint64_t from, uint64_t p, uint64_t k,
                   int verdict)
 {
-    for (uint64_t i = from; i < p; i++)
-        s->branch[slot(s, i)] = (signed char)!direction;
-    for (uint64_t i = p; i <= k; i++)
-        s->branch[slot(s, i)] = (signed char)direction;
+    branch_fill(s, from, p, !direction);
+    branch_fill(s, p, k + 1, direction);
     if (s->turns) {
         s->seg_blind = judge_segment(s, s->seg_k, p, verdict);
         /* (a running mean over the last five or so) */
@@ -1037,8 +1048,7 @@ static void turn(imd_series *s, int direction, uint64_t j, uint64_t k)
         s->pending = -1;
     settle(s);
     /* the readings from j on take the new direction until the turn is placed */
-    for (uint64_t i = j > s->popped ? j : s->popped; i <= k; i++)
-        s->branch[slot(s, i)] = (signed char)direction;
+    branch_fill(s, j > s->popped ? j : s->popped, k + 1, direction);
     s->pending = direction;
     s->pending_j = j;
     s->direction = direction;
@@ -1324,41 +1334,38 @@ static void chain_block(imd_series *s, uint64_t k)
     for (uint64_t i = k; i < end; i++)
         s->rising[slot(s, i)] = 0.5;
     int n = (int)(hi - lo);
-    double mid[CHAIN_SPAN], z[CHAIN_SPAN], lambda[CHAIN_SPAN];
-    unsigned char use[CHAIN_SPAN] = {0}; /* (cppcheck cannot see n > 0) */
-    /* each reading's m */
+    double mid[CHAIN_SPAN], half[CHAIN_SPAN], z[CHAIN_SPAN], lambda[CHAIN_SPAN];
+    /* (cppcheck cannot see n > 0) */
+    unsigned char valued[CHAIN_SPAN] = {0}, use[CHAIN_SPAN] = {0};
+    /* each reading's m, its half loop, and whether it is hidden (and has m): use */
     for (int q = 0; q < n; q++) {
         size_t i = slot(s, lo + (uint64_t)q);
         double r = s->r[i], f = s->f[i];
-        use[q] = !isnan(r) && !isnan(f);
-        mid[q] = use[q] ? 0.5 * (r + f) : 0;
+        valued[q] = !isnan(r) && !isnan(f);
+        use[q] = valued[q] && s->blind[i];
+        mid[q] = valued[q] ? 0.5 * (r + f) : 0;
+        half[q] = 0.5 * fabs(r - f);
     }
-    /* z: m less its moving average about it (0 where m has no value) */
-    double sum = 0;
-    int cnt = 0;
+    /* z: m less its moving average about it (0 where m has no value); with
+     * each z, the moments over the hidden readings up to it */
+    double sum = 0, w2 = 0, z2 = 0, c1 = 0, c2 = 0;
+    int cnt = 0, nh = 0, n1 = 0, n2 = 0;
     for (int q = 0; q < n + CHAIN_LEVEL; q++) {
         int in = q, out = q - 2 * CHAIN_LEVEL - 1, c = q - CHAIN_LEVEL;
-        if (in < n && use[in])
+        if (in < n && valued[in])
             sum += mid[in], cnt++;
-        if (out >= 0 && use[out])
+        if (out >= 0 && valued[out])
             sum -= mid[out], cnt--;
-        if (c >= 0)
-            z[c] = use[c] ? mid[c] - sum / cnt : 0;
-    }
-    /* the moments over the hidden readings */
-    double w2 = 0, z2 = 0, c1 = 0, c2 = 0;
-    int nh = 0, n1 = 0, n2 = 0;
-    for (int q = 0; q < n; q++) {
-        size_t i = slot(s, lo + (uint64_t)q);
-        use[q] = use[q] && s->blind[i];
-        if (!use[q])
+        if (c < 0)
             continue;
-        double h = 0.5 * fabs(s->r[i] - s->f[i]);
-        w2 += h * h, z2 += z[q] * z[q], nh++;
-        if (q >= 1 && use[q - 1])
-            c1 += z[q] * z[q - 1], n1++;
-        if (q >= 2 && use[q - 2])
-            c2 += z[q] * z[q - 2], n2++;
+        z[c] = valued[c] ? mid[c] - sum / cnt : 0;
+        if (!use[c])
+            continue;
+        w2 += half[c] * half[c], z2 += z[c] * z[c], nh++;
+        if (c >= 1 && use[c - 1])
+            c1 += z[c] * z[c - 1], n1++;
+        if (c >= 2 && use[c - 2])
+            c2 += z[c] * z[c - 2], n2++;
     }
     if (nh < CHAIN_MOMENTS || n1 < CHAIN_MOMENTS || n2 < CHAIN_MOMENTS || !(w2 > 0))
         return; /* (too few to read, or the loop closed there) */
