@@ -615,13 +615,21 @@ static inline double place_against(const double *x, const double *sgn, int q, do
     return step_against(sgn[q], x[q - 1], x[q], tol);
 }
 
+/* The difference (1 - z^-1)(1 - (a - 1) z^-1 + z^-2) ending at x0, of the inputs x0, x1, x2,
+ * x3 (newest first): the third difference where a = 3, the swing's where a = 1 + 2 cos w
+ * (place() and swing_branches() alike). */
+static inline double swing_difference(double x0, double x1, double x2, double x3, double a)
+{
+    return x0 - a * (x1 - x2) - x3;
+}
+
 /* The cost terms that end at reading q of the neighbourhood: its step
  * against its branch, and the difference ending there (squared). */
 static inline double place_term(const double *x, const double *sgn, int q, double tol, double a)
 {
     double t = place_against(x, sgn, q, tol);
     if (q >= 3) {
-        double d = x[q] - a * (x[q - 1] - x[q - 2]) - x[q - 3];
+        double d = swing_difference(x[q], x[q - 1], x[q - 2], x[q - 3], a);
         t += d * d;
     }
     return t;
@@ -1258,7 +1266,7 @@ static void swing_branches(imd_series *s, uint64_t lo, int n, uint64_t k, uint64
         for (int st = 0; st < 8; st++) {
             int b0 = st >> 2 & 1, b1 = st >> 1 & 1, b2 = st & 1;
             for (int b3 = 0; b3 < 2; b3++) {
-                double d = x[q][b3] - a * (x[q - 1][b2] - x[q - 2][b1]) - x[q - 3][b0];
+                double d = swing_difference(x[q][b3], x[q - 1][b2], x[q - 2][b1], x[q - 3][b0], a);
                 double c = cost[st] + d * d +
                            step_against(b3 == IMD_RISING ? 1 : -1, x[q - 1][b2], x[q][b3], tol);
                 int to = (st << 1 & 7) | b3;
@@ -1398,8 +1406,7 @@ static void chain_block(imd_series *s, uint64_t k)
      * (m below the input on it), its half loop 0 where m has no value */
     for (int q = 0; q < n; q++) {
         size_t i = slot(s, lo + (uint64_t)q);
-        double r = s->r[i], f = s->f[i], side = r > f ? -1 : 1;
-        double hw = !isnan(r) && !isnan(f) ? 0.5 * fabs(r - f) : 0;
+        double side = s->r[i] > s->f[i] ? -1 : 1, hw = valued[q] ? half[q] : 0;
         double llr = 2 * side * z[q] * hw / (sigma * sigma);
         llr = llr < -CHAIN_LOG_MOST ? -CHAIN_LOG_MOST : llr > CHAIN_LOG_MOST ? CHAIN_LOG_MOST : llr;
         lambda[q] = exp(llr); /* (1: no m) */
