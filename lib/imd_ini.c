@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "imd_num.h"
+
 /* inih copies a section name into a buffer of this size and cuts a longer one silently */
 #define INIH_MAX_SECTION 50
 
@@ -212,34 +214,44 @@ int imd_ini_given(const imd_ini *ini, int key)
     return key >= 0 && key < ini->nkeys && ini->given[key];
 }
 
-imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char *value, double *v)
+int imd_ini_decimals(const char *value, int n, double *v)
 {
-    const char *s = value;
-    char *end;
-    for (int i = 0; i < k->n; i++) {
-        /* each a plain decimal, as a stream's cells (docs/formats.md): strtod reads it,
-         * once its word holds nothing else (not 0x1p3, inf, nan; not 1e3x) */
+    /* each read as a stream's cell is (imd_num_read, docs/formats.md: not 0x1p3, inf,
+     * nan; not 1e3x; below the least subnormal, 0), the words split in a copy */
+    char *copy = strdup(value);
+    if (!copy)
+        return -1;
+    char *s = copy;
+    int got = 0;
+    while (got < n) {
         s += strspn(s, " \t");
         size_t word = strcspn(s, " \t");
-        if (!word || strspn(s, "0123456789+-.eE") < word)
+        if (!word)
             break;
-        errno = 0;
-        v[i] = strtod(s, &end);
-        if (end != s + word || errno == ERANGE || !isfinite(v[i]))
+        int last = !s[word];
+        s[word] = '\0';
+        if (imd_num_read(s, &v[got]) != IMD_NUM_OK)
             break;
-        s = end;
-        if (i + 1 == k->n) {
-            s += strspn(s, " \t");
-            if (*s)
-                break;
-            for (int j = 0; j < k->n; j++)
-                if (!(k->flags & IMD_INI_ABOVE_LO ? v[j] > k->lo : v[j] >= k->lo) ||
-                    !(v[j] <= k->hi))
-                    return imd_ini_fail(ini, "[%s] %s: '%s' is out of range %c%g, %g]",
-                                        ini->section, ini->name, IMD_QUOTE(value),
-                                        k->flags & IMD_INI_ABOVE_LO ? '(' : '[', k->lo, k->hi);
-            return IMD_OK;
-        }
+        got++;
+        s += word + !last;
+    }
+    int whole = got == n && !s[strspn(s, " \t")];
+    free(copy);
+    return whole;
+}
+
+imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char *value, double *v)
+{
+    int whole = imd_ini_decimals(value, k->n, v);
+    if (whole < 0)
+        return imd_err_set(ini->err, IMD_ENOMEM, NULL, 0, "out of memory");
+    if (whole) {
+        for (int j = 0; j < k->n; j++)
+            if (!(k->flags & IMD_INI_ABOVE_LO ? v[j] > k->lo : v[j] >= k->lo) || !(v[j] <= k->hi))
+                return imd_ini_fail(ini, "[%s] %s: '%s' is out of range %c%g, %g]", ini->section,
+                                    ini->name, IMD_QUOTE(value),
+                                    k->flags & IMD_INI_ABOVE_LO ? '(' : '[', k->lo, k->hi);
+        return IMD_OK;
     }
     if (k->n == 1)
         return imd_ini_fail(ini, "[%s] %s: '%s' is not a number", ini->section, ini->name,

@@ -73,6 +73,10 @@ imd_status imd_ini_fail(const imd_ini *ini, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 /* IMD_EINPUT "FILE:LINE: [section] name: why". */
 imd_status imd_ini_bad(const imd_ini *ini, const char *why);
+/* Whether `value` is n plain decimals and nothing else, between spaces or tabs, each read as
+ * a stream's cell is (imd_num_read: no hex, no inf or nan; below the least subnormal, 0): 1
+ * and v, 0 when it is not, -1 out of memory.  Every configuration file's numbers. */
+int imd_ini_decimals(const char *value, int n, double *v);
 /* The n numbers of `value` by k's rule, as a table's are read (a value that is
  * a number or a word, say). */
 imd_status imd_ini_numbers(const imd_ini *ini, const imd_ini_key *k, const char *value,

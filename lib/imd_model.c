@@ -1,6 +1,5 @@
 #include "imd_model.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdlib.h>
@@ -274,28 +273,21 @@ static int store_value(reader *r, const key *k, const char *section, const char 
     }
     int n = k->kind == VEC3 ? 3 : 1;
     double v[3];
+    int whole = imd_ini_decimals(value, n, v);
+    if (whole < 0) {
+        imd_err_set(r->err, IMD_ENOMEM, NULL, 0, "out of memory");
+        r->failed = 1;
+        return 0;
+    }
     if (k->kind == ZERO) { /* K15: the centralised equations have none (Sec. 2.3.1) */
-        char *end;
-        double zero = strtod(value, &end);
-        return end != value && !*end && zero == 0
+        return whole && v[0] == 0
                    ? 1
                    : refuse(r, section, name,
                             "the centralised equations need 0 (Sec. 2.3.1): O lies at the "
                             "centre of added mass",
                             NULL);
     }
-    const char *s = value;
-    for (int i = 0; i < n; i++) {
-        char *end;
-        errno = 0;
-        v[i] = strtod(s, &end);
-        if (end == s || errno || !isfinite(v[i]))
-            return refuse(r, section, name, n == 1 ? "not a number" : "not three numbers", NULL);
-        s = end;
-    }
-    while (*s == ' ' || *s == '\t')
-        s++;
-    if (*s)
+    if (!whole)
         return refuse(r, section, name, n == 1 ? "not a number" : "not three numbers", NULL);
     for (int i = 0; i < n; i++) {
         if ((k->flags & POS) && !(v[i] > 0))

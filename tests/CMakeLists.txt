@@ -587,6 +587,9 @@ set(SIMBAD_zero_diameter "s/^diameter_m = 6.50 /diameter_m = 0 /" ":9: [canopy] 
 set(SIMBAD_huge "s/^centre_z_m = 7.92 /centre_z_m = 1e308 /" ":26: [store] centre_z_m: out of any physical range")
 set(SIMBAD_infinite "s/^rho_kg_m3 = 1.225 /rho_kg_m3 = inf /" ":47: [environment] rho_kg_m3: not a number")
 set(SIMBAD_K15 "s/^K15 = 0 /K15 = 0.1 /" ":38: [added_mass] K15: the centralised equations need 0")
+# a plain decimal, as every configuration file's numbers (docs/formats.md): strtod's hex refused
+set(SIMBAD_hex "s/^mass_kg = 100 /mass_kg = 0x64 /" ":25: [store] mass_kg: not a number")
+set(SIMBAD_hex_K15 "s/^K15 = 0 /K15 = 0x0 /" ":38: [added_mass] K15: the centralised equations need 0")
 set(SIMBAD_moment "s/^moment = couple /moment = some /" ":42: [aerodynamics] moment: not one of: couple measured both")
 set(SIMBAD_store_order "s/^centre_z_m = 7.92 /centre_z_m = 9 /" "[store] centre_z_m lies outside the store")
 set(SIMBAD_imu_off "s/^imu_z_m = 7.70 /imu_z_m = 20 /" "[points] imu_z_m lies off the body")
@@ -596,7 +599,7 @@ set(SIMBAD_rtol "s/^rtol = 1e-9 /rtol = 1e-300 /" ":52: [run] rtol: a tolerance 
 set(SIMBAD_not_ini "s/^\\[canopy\\]/canopy/" ":8: not a [section] or key = value line")
 set(SIMBAD_half_ic "/^theta_deg = /d" "missing key [initial_conditions] theta_deg (the section gives every initial condition or none)")
 set(SIMBAD_measured_hh "s/^moment = couple /moment = measured /" "hh-1.0-flex.csv has not")
-foreach(bad unknown_key unknown_section missing_key twice not_number negative_mass zero_diameter huge infinite K15 moment store_order imu_off lines_length lines_centre rtol not_ini half_ic measured_hh)
+foreach(bad unknown_key unknown_section missing_key twice not_number hex hex_K15 negative_mass zero_diameter huge infinite K15 moment store_order imu_off lines_length lines_centre rtol not_ini half_ic measured_hh)
   list(GET SIMBAD_${bad} 0 edit)
   list(GET SIMBAD_${bad} 1 want)
   set(more)

@@ -237,6 +237,14 @@ static void test_table(void)
     CHECK_INT(read_table("[a]\nrate_hz = +1e1\npos_m = -.5  2.  3e-1\n", &x, &err), IMD_OK);
     CHECK_NEAR(x.rate, 10, 0);
     CHECK_NEAR(x.pos[0] + x.pos[1] + x.pos[2], 1.8, 1e-15);
+    /* as a stream's cells (imd_num_read): below the least subnormal 0, a subnormal itself,
+     * words between tabs as between spaces */
+    CHECK_INT(read_table("[a]\nrate_hz = 10\npos_m = 1e-400\t-4.9e-324 \t 2\n", &x, &err),
+              IMD_OK);
+    CHECK(x.pos[0] == 0 && x.pos[1] < 0 && x.pos[1] > -1e-323 && x.pos[2] == 2);
+    table_refuses("[a]\nrate_hz = 1e-400\n", 2, "'1e-400' is out of range (0, 100]");
+    table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 3x\n", 3, "'1 2 3x' is not 3 numbers");
+    table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 +\n", 3, "'1 2 +' is not 3 numbers");
     table_refuses("[a]\nrate_hz = 10\npos_m = 1 2\n", 3, "'1 2' is not 3 numbers");
     table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 3 4\n", 3, "'1 2 3 4' is not 3 numbers");
     table_refuses("[a]\nrate_hz = 10\npos_m = 1 2 11\n", 3, "'1 2 11' is out of range [-10, 10]");
