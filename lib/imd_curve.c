@@ -892,10 +892,13 @@ static double noise_tau(const imd_series *s, double w)
  * through the segment does (a swing's ramp, which a step's two means also
  * split, is a line's).  [a, z) is within what the ring keeps (a no earlier
  * than the oldest reading not taken) and holds at least STILL_LEAST readings
- * with a value: judge_segment() sees to both. */
+ * with a value: segment_verdict() sees to both.  Beyond the step, the input's
+ * motion is bounded only by the segment's range (within tau and the loop
+ * together): a step with a drift beside it is still here, and the chain,
+ * whose level follows a drift, reads it. */
 static int still_step(const imd_series *s, uint64_t a, uint64_t z, double loop)
 {
-    /* the sums of the values' index q, m and their products (q counts values only) */
+    /* the sums of the values' index (n so far: it counts values only), m and their products */
     double sq = 0, sqq = 0, sm = 0, smm = 0, sqm = 0, lo = INFINITY, hi = -INFINITY;
     int n = 0;
     for (uint64_t i = a; i < z; i++) {

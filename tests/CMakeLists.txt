@@ -408,8 +408,9 @@ imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinemat
 # 17 deg), asserted with half as much again
 imd_cli(e2e_model_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini calib/f8-layout.ini 2.0 0.7 12)
 # calib's default (turns) against the seed's rule downstream: seeds 1-8 of the motion; measured
-# mean errors 1.36 deg, 0.65 m/s, 10.4 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 1.80 deg
-imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 5)
+# mean errors 1.20 deg, 0.65 m/s, 10.1 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 1.75 deg
+# (the seed's rule's 3.96), asserted under 2.5
+imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 2.5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's
 # quantisation (0.34 deg/s) and loop turn into a slow error in the heading of the horizontal
 # accelerations; measured 0.48 deg, 0.19 m/s, 2.2 m (with the seed's hysteresis rule 0.96 deg,

@@ -498,8 +498,8 @@ static void test_still(const imd_curve *c)
      * as the test 3.48 and 1027 */
     printf("still, changing often: rms %.2f times the true branch's; %d of %d readings nearer the"
            " other branch\n", sqrt(e_turns / e_floor), wrong, 6 * N);
-    CHECK(sqrt(e_turns / e_floor) < 2.4);
-    CHECK(wrong < 450);
+    CHECK(sqrt(e_turns / e_floor) < 2.05);
+    CHECK(wrong < 300);
 }
 
 /* Where the noise hides the loop but the branch holds for runs of readings
