@@ -383,6 +383,10 @@ enum {
 };
 static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 0.15,
                     CHAIN_BEYOND = 3, CHAIN_LOG_MOST = 50;
+/* A reading whose neighbours leave its branch in doubt (a chance within CHAIN_DOUBT of a
+ * half) takes its own reading too where its loop is wider than CHAIN_OWN_SIGMAS times the
+ * noise: there its own noise cannot choose its branch but by a 3-sigma excursion. */
+static const double CHAIN_DOUBT = 0.4, CHAIN_OWN_SIGMAS = 6;
 /* Where the chain does not hold, a swing shows in z's autocovariance over
  * lags of SWING_LAG_LEAST to SWING_LAG_MOST readings: a peak of SWING_RHO of
  * z's variance or more, its period the first lag within SWING_NEAR_PEAK of
@@ -1428,11 +1432,19 @@ static void chain_block(imd_series *s, uint64_t k)
     /* backward: from the readings after q (back_*), joined with the forward
      * one (q's own reading in neither) */
     double back_rise = 0.5, back_fall = 0.5;
+    double own_least = CHAIN_OWN_SIGMAS * sigma / CHAIN_SIGMAS; /* (the noise itself) */
     for (int q = n - 1; q >= 0; q--) {
         uint64_t i = lo + (uint64_t)q;
         if (i >= k && i < end) {
             double rise = pred_rise[q] * back_rise, fall = pred_fall[q] * back_fall;
-            s->rising[slot(s, i)] = rise / (rise + fall);
+            double chance = rise / (rise + fall);
+            if (fabs(chance - 0.5) < CHAIN_DOUBT && valued[q] && 2 * half[q] > own_least) {
+                /* its own reading joined, by the odds: the weights themselves may be near
+                 * a double's range, and times lambda pass it */
+                double odds = chance * lambda[q];
+                chance = odds / (odds + (1 - chance));
+            }
+            s->rising[slot(s, i)] = chance;
         }
         double with_rise = lambda[q] * back_rise, with_fall = back_fall; /* q's reading too */
         back_rise = with_rise * (1 - rho) + with_fall * rho;

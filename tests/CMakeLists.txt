@@ -141,6 +141,7 @@ imd_cli(calib_help 0 --stdout-has "Usage: calib [OPTION]... [STREAM]" -- calib -
 # calib's hostile inputs (issue 16; docs/quality.md)
 set(TINYCOPY "cp -r tests/data/tinyset $IMD_WORK/ && sed -i")
 set(CALIBC sh tests/cli/calib_checks.sh)
+imd_cli(calib_no_loss 0 --stdout-has "empty cells: 0 rows: 408" -- ${CALIBC} no_loss)
 imd_cli(calib_wide_stream 0 --stdout-has "x69_m,x70_m,p_rad_s,ax_m_s2" -- ${CALIBC} wide)
 imd_cli(calib_set_column_comma 3 --one-line --stderr "tiny-set.ini:12: [channel p] column: 'p,rad_s' is not a column name" -- sh -c "${TINYCOPY} 's/^column = p_rad_s/column = p,rad_s/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
 imd_cli(calib_set_column_twice 3 --one-line --stderr "tiny-set.ini:17: [channel ax] column: 'p_rad_s' is written by [channel p] already" -- sh -c "${TINYCOPY} 's/^column = ax_m_s2/column = p_rad_s/' $IMD_WORK/tinyset/tiny-set.ini && calib --set $IMD_WORK/tinyset/tiny-set.ini tests/data/codes-edge.csv")
@@ -408,7 +409,7 @@ imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinemat
 # 17 deg), asserted with half as much again
 imd_cli(e2e_model_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini calib/f8-layout.ini 2.0 0.7 12)
 # calib's default (turns) against the seed's rule downstream: seeds 1-8 of the motion; measured
-# mean errors 1.20 deg, 0.65 m/s, 10.1 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 1.75 deg
+# mean errors 0.96 deg, 0.66 m/s, 9.9 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 1.62 deg
 # (the seed's rule's 3.96), asserted under 2.5
 imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 2.5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's

@@ -113,8 +113,10 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
             CHECK(got[0] == tr.frames && got[1] == tr.frames);
             /* over the readings all three convert (synth's first reading takes its
              * branch from an input of 0 before the record: a convention, kept) */
+            long lost = 0; /* readings the floor converts and the turning points do not */
             for (uint64_t i = 0; i < tr.frames; i++) {
                 double truth = tr.input[c][i] / sen->per_curve_input;
+                lost += !isnan(v[0][i]) && isnan(v[2][i]);
                 if (isnan(v[0][i]) || isnan(v[1][i]) || isnan(v[2][i]))
                     continue;
                 for (int k = 0; k < 3; k++)
@@ -131,6 +133,7 @@ static void measure(const imd_calib_set *set, const imd_layout *layout, const im
                 wrong[c][2] += v[2][i] != v[3][i] && v[2][i] != v[0][i];
                 wrong[c][3] += v[2][i] == 0.5 * (v[0][i] + v[3][i]);
             }
+            CHECK_INT(lost, 0);
             for (int k = 0; k < 4; k++)
                 free(v[k]);
             imd_series_free(&rule[0]);
@@ -449,6 +452,18 @@ static void test_hidden(const imd_curve *c)
     CHECK(fabs(bias / N) < 0.4);
 }
 
+/* The sum of squared fourth differences of x[0..n) (kinfit's measure of a channel's noise:
+ * 70 times the variance of white noise, docs/kinfit.md). */
+static double fourth_differences(const double *x, int n)
+{
+    double sum = 0;
+    for (int i = 4; i < n; i++) {
+        double d = x[i] - 4 * x[i - 1] + 6 * x[i - 2] - 4 * x[i - 3] + x[i - 4];
+        sum += d * d;
+    }
+    return sum;
+}
+
 /* An input still against a loop ten times the noise, its branch changing now
  * and then (a chance of 0.02 from one reading to the next; noise at the
  * converter of 0.1 of the loop's height, a fifth of its half width); then,
@@ -460,9 +475,9 @@ static void test_hidden(const imd_curve *c)
  * are on the wrong branch.  Judged still (still_step()), they are read by the
  * chain, each from the readings about it. */
 static void still_case(const imd_curve *c, unsigned long seed, double change, double noise,
-                       double *e_turns, double *e_floor, int *wrong)
+                       double *e_turns, double *e_floor, int *wrong, double d4[2])
 {
-    static double out[N], in[N];
+    static double out[N], in[N], truth[N];
     static int outside[N], rising[N];
     held(c, seed, change, noise, N, out, rising, NULL);
     run(c, IMD_DIRECTION_TURNS, out, N, in, outside);
@@ -470,36 +485,43 @@ static void still_case(const imd_curve *c, unsigned long seed, double change, do
         double a, b;
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
         imd_branch_input(&c->branch[IMD_FALLING], out[i], &b);
-        double truth = rising[i] ? a : b;
-        *e_floor += (truth - 50) * (truth - 50);
+        truth[i] = rising[i] ? a : b;
+        *e_floor += (truth[i] - 50) * (truth[i] - 50);
         *e_turns += (in[i] - 50) * (in[i] - 50);
-        *wrong += fabs(in[i] - truth) > 0.5 * fabs(a - b);
+        *wrong += fabs(in[i] - truth[i]) > 0.5 * fabs(a - b);
     }
+    d4[0] += fourth_differences(in, N), d4[1] += fourth_differences(truth, N);
 }
 
 static void test_still(const imd_curve *c)
 {
-    double e_turns = 0, e_floor = 0;
+    double e_turns = 0, e_floor = 0, d4[2] = {0, 0};
     int wrong = 0;
-    still_case(c, 41, 0.02, 0.1, &e_turns, &e_floor, &wrong);
-    /* measured: rms 0.808 deg/s against the true branch's 0.296, 32 of the 600
-     * readings nearer the other branch (0.721 and 26 with one reading's step
-     * and the ends' motion as the test, before 2026-12-15 night); not judged
-     * still, 1.377 and 120 */
+    still_case(c, 41, 0.02, 0.1, &e_turns, &e_floor, &wrong, d4);
+    /* measured: rms 0.794 deg/s against the true branch's 0.296, 40 of the 600
+     * readings nearer the other branch (0.808 and 32 before the chain took a
+     * doubtful reading's own value where its loop is wide; 0.721 and 26 with
+     * one reading's step and the ends' motion as the test of a still stretch);
+     * not judged still, 1.377 and 120 */
     printf("still: rms %.3f deg/s against the true branch's %.3f; %d of %d readings nearer the"
            " other branch\n", sqrt(e_turns / N), sqrt(e_floor / N), wrong, N);
     CHECK(sqrt(e_turns / e_floor) < 3.4);
     CHECK(wrong < 60);
-    e_turns = e_floor = 0, wrong = 0;
+    e_turns = e_floor = 0, wrong = 0, d4[0] = d4[1] = 0;
     for (unsigned long seed = 41; seed < 47; seed++)
-        still_case(c, seed, 0.08, 0.16, &e_turns, &e_floor, &wrong);
-    /* measured: 1.93 times the true branch's rms, 267 of the 3600 readings
-     * nearer the other branch; with one reading's step and the ends' motion
-     * as the test 3.48 and 1027 */
+        still_case(c, seed, 0.08, 0.16, &e_turns, &e_floor, &wrong, d4);
+    /* measured: 1.70 times the true branch's rms, 184 of the 3600 readings
+     * nearer the other branch, and the noise as kinfit reads it 1.12 times the
+     * true branch's (not smoothed below it); without a doubtful reading's own
+     * value 1.93, 267 and 1.59 (the chance of a half at each change of branch:
+     * half the loop's jitter); with one reading's step and the ends' motion as
+     * the test of a still stretch 3.48 and 1027 */
     printf("still, changing often: rms %.2f times the true branch's; %d of %d readings nearer the"
-           " other branch\n", sqrt(e_turns / e_floor), wrong, 6 * N);
-    CHECK(sqrt(e_turns / e_floor) < 2.05);
-    CHECK(wrong < 300);
+           " other branch; the noise from fourth differences %.3f times the true branch's\n",
+           sqrt(e_turns / e_floor), wrong, 6 * N, sqrt(d4[0] / d4[1]));
+    CHECK(sqrt(e_turns / e_floor) < 1.85);
+    CHECK(wrong < 230);
+    CHECK(sqrt(d4[0] / d4[1]) > 0.95 && sqrt(d4[0] / d4[1]) < 1.25);
 }
 
 /* Where the noise hides the loop but the branch holds for runs of readings
@@ -774,7 +796,7 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
     /* (the noise's turns: most of them; with none, this signal's curve work ran at 16
      * M readings/s, against 21) */
     CHECK(unplaced > turns / 2 && unplaced < turns);
-    CHECK(hash == 0x542730612baac4e9u);
+    CHECK(hash == 0x8bf40ef0f666f7d4u);
 }
 
 int main(void)

@@ -31,5 +31,17 @@ long_curve) # a curve file of 100,000 rows, as a loop: 0, up to 320 deg/s, down 
       printf "%d,%.6f,%.6f\n", i + 1, 320 * x, -1920 * x + h * (1 - (x < 0 ? -x : x))
     } }' > "$w/gyro-024-1980-01-29.csv"
   decode -q drops/demo/demo.lst | calib -q --set "$w/post-trial.ini" | grep -c '^[0-9]' ;;
+no_loss) # every reading the curves convert comes out converted: kinfit's coverage case 9
+  # (still-synth.ini with its seed, swings and biases), where the chain's weights near a
+  # double's range once overflowed with a doubtful reading's own value joined, leaving 7 empty
+  # cells counted as converted
+  sed -e 's/^seed = .*/seed = 9/' -e 's/^phi_amp_deg = .*/phi_amp_deg = 4/' \
+      -e 's/^theta_amp_deg = .*/theta_amp_deg = 9/' -e 's/^bias_ax_m_s2 = .*/bias_ax_m_s2 = 0.236/' \
+      -e 's/^bias_ay_m_s2 = .*/bias_ay_m_s2 = -0.910/' tests/data/kinfit/still-synth.ini > "$w/s.ini"
+  synth -c "$w/s.ini" -d tests/data/e2e/motion-drop.ini > "$w/lst" || exit 1
+  decode -q "$w/lst" > "$w/codes" || exit 1
+  calib -q "$w/codes" > "$w/cal" || exit 1
+  awk -F, '!/^#/ && $1 != "t_s" { r++; for (c = 2; c <= 7; c++) if ($c == "") n++ }
+    END { print "empty cells:", n + 0, "rows:", r }' "$w/cal" ;;
 *) echo "calib_checks.sh: no case $1"; exit 2 ;;
 esac
