@@ -409,7 +409,7 @@ imd_cli(e2e_kinematics 0 --stdout-has "within bounds" -- ${E2E_PREVIOUS} kinemat
 # 17 deg), asserted with half as much again
 imd_cli(e2e_model_kinematics 0 --stdout-has "within bounds" -- ${E2E} kinematics drops/demo/synth.ini drops/demo/demo.ini calib/f8-layout.ini 2.0 0.7 12)
 # calib's default (turns) against the seed's rule downstream: seeds 1-8 of the motion; measured
-# mean errors 0.96 deg, 0.66 m/s, 9.9 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 1.62 deg
+# mean errors 1.20 deg, 0.65 m/s, 10.1 m against 1.49 deg, 2.34 m/s, 38.1 m; worst angles 1.75 deg
 # (the seed's rule's 3.96), asserted under 2.5
 imd_cli(e2e_rules 0 --stdout-has "turns better downstream" -- ${E2E} rules 2.5)
 # a drop-25-like spin of 60 deg/s with the Pitot airspeed for the whole flight: the z gyro's

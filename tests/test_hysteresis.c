@@ -188,6 +188,11 @@ static void test_table(const imd_calib_set *set, const imd_layout *layout,
              * floor, 2.02 with the ramps there judged still */
             if (input_noise && !strcmp(motions[mi].name, "slow") && noises_mV[ni] == 3)
                 CHECK(r[1].turns / r[1].floor < 1.95);
+            /* a doubtful reading's own value where its loop is over 5 times the noise (step
+             * 6): r in the small swing at 0.6 mV measured 1.08 times the floor, 1.37 without
+             * it, 1.30 with the loop over 6 times */
+            if (!input_noise && !strcmp(motions[mi].name, "small") && noises_mV[ni] == 0.6)
+                CHECK(r[2].turns / r[2].floor < 1.2);
             printf("\n");
         }
     printf("goals met: gyros %d of %d, accelerometers %d of %d; mean ratio, turns against the seed's:"
@@ -683,13 +688,14 @@ static void test_hidden_closed(void)
 static void test_window(const imd_curve *c)
 {
     enum { LONG = 20000 };
-    static double out[LONG], in[3][LONG];
-    static int outside[LONG];
+    static double out[LONG], in[3][LONG], drawn[LONG];
+    static int outside[LONG], rising[LONG];
     static const size_t windows[3] = {0, 4096, 8192};
-    held(c, 37, 0.05, 0.35, LONG, out, NULL, NULL);
+    held(c, 37, 0.05, 0.35, LONG, out, rising, drawn);
     for (int w = 0; w < 3; w++)
         run_window(c, IMD_DIRECTION_TURNS, windows[w], out, LONG, in[w], outside);
     int differ = 0, weighed = 0;
+    double spe = 0, sp = 0, se = 0, spp = 0, see = 0;
     for (int i = 0; i < LONG; i++) {
         double a, b;
         imd_branch_input(&c->branch[IMD_RISING], out[i], &a);
@@ -697,11 +703,20 @@ static void test_window(const imd_curve *c)
         weighed += in[1][i] != a && in[1][i] != b && in[1][i] != 0.5 * (a + b);
         differ += !imd_test_same_bits(in[0][i], in[1][i]) ||
                   !imd_test_same_bits(in[2][i], in[1][i]);
+        double p = in[1][i] - (rising[i] ? a : b), e = drawn[i]; /* the error the branch adds */
+        spe += p * e, sp += p, se += e, spp += p * p, see += e * e;
     }
-    printf("window: %d of %d readings weighed; %d differ between the windows\n", weighed, LONG,
-           differ);
+    /* its own noise does not choose a reading's branch (the noise is 0.35 of the loop: no
+     * reading's own value joins its chance, step 6): the error the branch adds is not
+     * correlated with the reading's noise */
+    double own = (spe - sp * se / LONG) / sqrt((spp - sp * sp / LONG) * (see - se * se / LONG));
+    /* measured: 15041 weighed, a correlation of 0.034; with the chain's own noise estimate
+     * in the test of a doubtful reading's own value (2026-12-15, night) 11168 and 0.295 */
+    printf("window: %d of %d readings weighed; %d differ between the windows; the branch's error"
+           " correlated with the reading's own noise %.3f\n", weighed, LONG, differ, own);
     CHECK(weighed > LONG / 2);
     CHECK_INT(differ, 0);
+    CHECK(fabs(own) < 0.1);
 }
 
 /* The memo of both branches' inputs (imd_curve.h): each reading's inputs as
@@ -796,7 +811,7 @@ static void test_still_signal(imd_calib_set *set, const imd_layout *layout)
     /* (the noise's turns: most of them; with none, this signal's curve work ran at 16
      * M readings/s, against 21) */
     CHECK(unplaced > turns / 2 && unplaced < turns);
-    CHECK(hash == 0x8bf40ef0f666f7d4u);
+    CHECK(hash == 0x542730612baac4e9u);
 }
 
 int main(void)
