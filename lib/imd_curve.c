@@ -385,11 +385,11 @@ static const double CHAIN_SIGMAS = 1.25, CHAIN_RHO_LEAST = 0.01, CHAIN_MISFIT = 
                     CHAIN_BEYOND = 3, CHAIN_LOG_MOST = 50;
 /* A reading whose neighbours leave its branch in doubt (a chance within CHAIN_DOUBT of a
  * half) takes its own reading too where its loop is wider than CHAIN_OWN_SIGMAS times the
- * noise of m as the zigzag estimates it (from m's differences, which a branch's changes
- * inflate, never deflate; the chain's own estimate, from its moments, can fall short of the
- * noise where its level follows the branch's runs): there its own noise could choose the
- * wrong branch only by an excursion of half the loop, 2.5 of those sigma at a chance of a
- * half (less where the neighbours lean the wrong way). */
+ * noise of m as the zigzag estimates it, no less than the quantisation (place_sigma(): from
+ * m's differences, which a branch's changes inflate; the chain's own estimate, from its
+ * moments, can fall short of the noise where its level follows the branch's runs): there
+ * its own noise could choose the wrong branch only by an excursion of half the loop, 2.5 of
+ * those sigma at a chance of a half (less where the neighbours lean the wrong way). */
 static const double CHAIN_DOUBT = 0.4, CHAIN_OWN_SIGMAS = 5;
 /* Where the chain does not hold, a swing shows in z's autocovariance over
  * lags of SWING_LAG_LEAST to SWING_LAG_MOST readings: a peak of SWING_RHO of
@@ -1436,7 +1436,7 @@ static void chain_block(imd_series *s, uint64_t k)
     /* backward: from the readings after q (back_*), joined with the forward
      * one (q's own reading in neither) */
     double back_rise = 0.5, back_fall = 0.5;
-    double own_least = CHAIN_OWN_SIGMAS * s->sigma;
+    double own_least = CHAIN_OWN_SIGMAS * place_sigma(s); /* (no less than the quantisation) */
     for (int q = n - 1; q >= 0; q--) {
         uint64_t i = lo + (uint64_t)q;
         if (i >= k && i < end) {
