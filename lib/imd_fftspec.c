@@ -1,11 +1,11 @@
 #include "imd_fftspec.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "imd_flags.h"
+#include "imd_num.h"
 #include "imd_opt.h"
 
 const char imd_fftspec_mode_words[] = "spectrum peaks partitions filter";
@@ -150,16 +150,15 @@ imd_status imd_fftspec_parse_assignments(const char *option, const char *list,
         return imd_err_set(err, IMD_ENOMEM, NULL, 0, "out of memory");
     }
     for (int i = 0; !s && i < n; i++) {
-        char *eq = strchr(v[i], '='), *end;
+        char *eq = strchr(v[i], '=');
         if (!eq || eq == v[i]) {
             s = imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%s' is not COL=VALUE",
                             option, v[i]);
             break;
         }
         *eq = '\0';
-        errno = 0;
-        double x = strtod(eq + 1, &end);
-        if (end == eq + 1 || *end || !isfinite(x) || errno == ERANGE) {
+        double x;
+        if (imd_num_read(eq + 1, &x) != IMD_NUM_OK) {
             s = imd_err_set(err, IMD_EUSAGE, NULL, 0,
                             "option '--%s': '%s' is not a finite number", option, eq + 1);
             break;
@@ -216,12 +215,11 @@ imd_status imd_fftspec_parse_quantities(const char *option, const char *list, un
 imd_status imd_fftspec_parse_partition(const char *option, const char *text, double *len,
                                        double *step, imd_err *err)
 {
-    char *end;
-    errno = 0;
-    double a = strtod(text, &end), b = 0;
-    if (*end == ':')
-        b = strtod(end + 1, &end);
-    if (*end || errno == ERANGE || !(a > 0 && a <= 1e12) || !(b > 0 && b <= 1e12))
+    size_t colon = strcspn(text, ":");
+    double a = 0, b = 0;
+    int read = text[colon] == ':' && imd_num_read_span(text, colon, &a) == IMD_NUM_OK &&
+               imd_num_read(text + colon + 1, &b) == IMD_NUM_OK;
+    if (!read || !(a > 0 && a <= 1e12) || !(b > 0 && b <= 1e12))
         return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                            "option '--%s': '%s' is not LEN:STEP, two positive lengths in s",
                            option, text);

@@ -405,6 +405,18 @@ imd_num_cause imd_num_read(const char *s, double *value)
     return IMD_NUM_NOT_NUMBER;
 }
 
+imd_num_cause imd_num_read_span(const char *s, size_t len, double *value)
+{
+    char *copy = malloc(len + 1);
+    if (!copy)
+        return IMD_NUM_NOT_NUMBER;
+    memcpy(copy, s, len);
+    copy[len] = '\0';
+    imd_num_cause cause = imd_num_read(copy, value);
+    free(copy);
+    return cause;
+}
+
 const char *imd_num_cause_text(imd_num_cause cause)
 {
     switch (cause) {

@@ -75,6 +75,10 @@ typedef enum imd_num_cause {
  * else the cause, and *value untouched. */
 imd_num_cause imd_num_read(const char *s, double *value);
 
+/* imd_num_read of the len bytes at s (a number within a longer text: an option's
+ * NAME=VALUE, LEN:STEP); IMD_NUM_NOT_NUMBER as well when out of memory (a copy is read). */
+imd_num_cause imd_num_read_span(const char *s, size_t len, double *value);
+
 /* The cause in words, to follow the quoted cell: "is not a number", ... */
 const char *imd_num_cause_text(imd_num_cause cause);
 

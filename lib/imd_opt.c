@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "imd_buf.h"
+#include "imd_num.h"
 
 int imd_opt_index(const imd_tool_doc *doc, const char *name)
 {
@@ -175,10 +176,8 @@ imd_status imd_arg_double(const imd_tool_doc *doc, const imd_args *args, const c
     const char *s = imd_arg_str(doc, args, name);
     if (!s)
         return IMD_OK;
-    char *end;
-    errno = 0;
-    double x = strtod(s, &end);
-    if (end == s || *end || errno == ERANGE || !(x >= lo && x <= hi))
+    double x; /* a plain decimal, as a stream's cells (docs/formats.md): no hex, no spaces */
+    if (imd_num_read(s, &x) != IMD_NUM_OK || !(x >= lo && x <= hi))
         return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                            "option '--%s': '%s' is not a number in [%g, %g]", name,
                            IMD_QUOTE(s), lo, hi);
@@ -192,10 +191,12 @@ imd_status imd_arg_long(const imd_tool_doc *doc, const imd_args *args, const cha
     const char *s = imd_arg_str(doc, args, name);
     if (!s)
         return IMD_OK;
+    /* decimal digits, a sign before them at most: not strtol's octal (010) or hex (0x10) */
     char *end;
     errno = 0;
-    long x = strtol(s, &end, 0);
-    if (end == s || *end || errno == ERANGE || x < lo || x > hi)
+    const char *digits = s + (*s == '-' || *s == '+');
+    long x = *digits >= '0' && *digits <= '9' ? strtol(s, &end, 10) : 0;
+    if (!(*digits >= '0' && *digits <= '9') || *end || errno == ERANGE || x < lo || x > hi)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                            "option '--%s': '%s' is not a whole number in [%ld, %ld]", name,
                            IMD_QUOTE(s),

@@ -61,7 +61,9 @@ const char *imd_arg_str(const imd_tool_doc *doc, const imd_args *args, const cha
 int imd_arg_given(const imd_tool_doc *doc, const imd_args *args, const char *name);
 
 /* Parse the option's value (or default) as a number; IMD_EUSAGE naming the
- * option when it is not one, or is outside [lo, hi]. */
+ * option when it is not one, or is outside [lo, hi].  A number is a plain
+ * decimal, as a stream's cells (imd_num_read: no hex, no spaces); a whole
+ * number decimal digits after a sign at most (not 0x10, not octal 010). */
 imd_status imd_arg_double(const imd_tool_doc *doc, const imd_args *args, const char *name,
                           double lo, double hi, double *out, imd_err *err);
 imd_status imd_arg_long(const imd_tool_doc *doc, const imd_args *args, const char *name,

@@ -198,6 +198,11 @@ imd_cli(fftspec_bad_mode 2 --one-line --stderr "option '--mode': 'wobble' is not
 imd_cli(fftspec_lowpass_no_filter 2 --one-line --stderr "need --mode filter" -- fftspec --lowpass b_V=2 tests/data/tones.csv)
 imd_cli(fftspec_filter_nothing 2 --one-line --stderr "filter mode needs" -- fftspec -m filter tests/data/tones.csv)
 imd_cli(fftspec_bad_assignment 2 --one-line --stderr "is not COL=VALUE" -- fftspec -m filter --lowpass b_V tests/data/tones.csv)
+# option values are plain decimals, as a stream's cells (docs/formats.md): strtod's hex refused
+imd_cli(fftspec_hex_value 2 --one-line --stderr "option '--lowpass': '0x2.8p0' is not a finite number" -- fftspec -m filter --lowpass b_V=0x2.8p0 tests/data/tones.csv)
+imd_cli(fftspec_hex_partition 2 --one-line --stderr "option '--partition': '0x2:1' is not LEN:STEP" -- fftspec -m partitions --partition 0x2:1 tests/data/tones.csv)
+imd_cli(kin_hex_step 2 --one-line --stderr "option '--step': '0x1p-3' is not a number in" -- kin --step 0x1p-3 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
+imd_cli(kinfit_hex_start 2 --one-line --stderr "option '--start': 'ax=0x1': the value is not a number" -- kinfit --start ax=0x1 --drop drops/demo/demo.ini tests/golden/calib_demo.csv)
 imd_cli(fftspec_small_window 2 --one-line --stderr "holds 1 samples" -- fftspec --t0 1 --t1 1.05 tests/data/tones.csv)
 imd_cli(fftspec_bad_partition 2 --one-line --stderr "do not fit" -- fftspec -m partitions --partition 100:1 tests/data/tones.csv)
 imd_cli(fftspec_plot_mode 2 --one-line --stderr "it needs --mode spectrum" -- fftspec -m peaks --plot x.svg tests/data/tones.csv)

@@ -127,9 +127,28 @@ static void test_values(void)
     parse(&a, &err, 3, "--rate", "12x");
     CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_EUSAGE);
     CHECK(strstr(err.msg, "'12x' is not a number") != NULL);
+    /* plain decimals, as a stream's cells: not strtod's hex or leading spaces, not strtol's
+     * hex or octal */
+    parse(&a, &err, 3, "--rate", "0x1p3");
+    CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_EUSAGE);
+    parse(&a, &err, 3, "--rate", " 8");
+    CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_EUSAGE);
+    parse(&a, &err, 3, "--rate", "1e-400");
+    CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_OK);
+    CHECK_NEAR(x, 0, 0);
     parse(&a, &err, 3, "--rate", "0x10");
+    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
+    CHECK(strstr(err.msg, "'0x10' is not a whole number in [0, 100]") != NULL);
+    parse(&a, &err, 3, "--rate", "010");
     CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_OK);
-    CHECK_INT(n, 16);
+    CHECK_INT(n, 10);
+    parse(&a, &err, 3, "--rate", "+7");
+    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_OK);
+    CHECK_INT(n, 7);
+    parse(&a, &err, 3, "--rate", " 7");
+    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
+    parse(&a, &err, 3, "--rate", "-");
+    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
     parse(&a, &err, 3, "--rate", "1.5");
     CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
     parse(&a, &err, 3, "--eol", "crlf");

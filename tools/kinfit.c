@@ -1,6 +1,5 @@
 /* kinfit: a drop's bias corrections by nonlinear least squares on its kinematics
  * (docs/kinfit.md). */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -8,6 +7,7 @@
 
 #include "imd_buf.h"
 #include "imd_fit.h"
+#include "imd_num.h"
 #include "imd_table.h"
 #include "imd_tool.h"
 
@@ -114,7 +114,6 @@ static imd_status parse_pairs(const char *option, const char *list, const char *
     unsigned given = 0; /* by index: a name given twice is refused, not the last one taken */
     for (const char *s = list;; s++) {
         size_t len = strcspn(s, ","), name = strcspn(s, "=,");
-        char *end;
         int index = name < len ? lookup(s, name) : -1;
         if (index < 0)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
@@ -124,12 +123,12 @@ static imd_status parse_pairs(const char *option, const char *list, const char *
             return imd_err_set(err, IMD_EUSAGE, NULL, 0, "option '--%s': '%.*s' is given twice",
                                option, (int)name, s);
         given |= 1u << index;
-        errno = 0;
-        double v = strtod(s + name + 1, &end);
-        if (end == s + name + 1 || end != s + len || errno || !isfinite(v))
+        double v; /* a plain decimal, as a stream's cells (docs/formats.md) */
+        imd_num_cause cause = imd_num_read_span(s + name + 1, len - name - 1, &v);
+        if (cause != IMD_NUM_OK)
             return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                                "option '--%s': '%.*s': the value is not a %snumber", option,
-                               (int)len, s, end == s + len ? "finite " : "");
+                               (int)len, s, cause == IMD_NUM_NOT_FINITE ? "finite " : "");
         imd_status st = fn(index, v, user);
         if (st)
             return imd_err_set(err, st, NULL, 0, "option '--%s': '%.*s': the value is out of "
