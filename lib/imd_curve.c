@@ -1434,7 +1434,8 @@ static void chain_block(imd_series *s, uint64_t k)
         chain_rescale(&w_rise, &w_fall);
     }
     /* backward: from the readings after q (back_*), joined with the forward
-     * one (q's own reading in neither) */
+     * one (q's own reading in neither, but joined to a doubtful chance on a
+     * wide loop: CHAIN_DOUBT) */
     double back_rise = 0.5, back_fall = 0.5;
     double own_least = CHAIN_OWN_SIGMAS * place_sigma(s); /* (no less than the quantisation) */
     for (int q = n - 1; q >= 0; q--) {

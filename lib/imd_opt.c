@@ -191,12 +191,13 @@ imd_status imd_arg_long(const imd_tool_doc *doc, const imd_args *args, const cha
     const char *s = imd_arg_str(doc, args, name);
     if (!s)
         return IMD_OK;
-    /* decimal digits, a sign before them at most: not strtol's octal (010) or hex (0x10) */
-    char *end;
+    /* decimal digits, a sign before them at most: not strtol's octal (010) or hex (0x10),
+     * nor its leading spaces (end stays at s where no digit follows the sign) */
+    char *end = (char *)s;
     errno = 0;
     const char *digits = s + (*s == '-' || *s == '+');
     long x = *digits >= '0' && *digits <= '9' ? strtol(s, &end, 10) : 0;
-    if (!(*digits >= '0' && *digits <= '9') || *end || errno == ERANGE || x < lo || x > hi)
+    if (end == s || *end || errno == ERANGE || x < lo || x > hi)
         return imd_err_set(err, IMD_EUSAGE, NULL, 0,
                            "option '--%s': '%s' is not a whole number in [%ld, %ld]", name,
                            IMD_QUOTE(s),

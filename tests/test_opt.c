@@ -113,6 +113,19 @@ static void test_long_history(void)
     free(layout);
 }
 
+/* --rate TEXT read by imd_arg_double and imd_arg_long over [0, 100] */
+static imd_status rate_double(imd_args *a, imd_err *err, const char *text, double *x)
+{
+    parse(a, err, 3, "--rate", text);
+    return imd_arg_double(&doc, a, "rate", 0, 100, x, err);
+}
+
+static imd_status rate_long(imd_args *a, imd_err *err, const char *text, long *n)
+{
+    parse(a, err, 3, "--rate", text);
+    return imd_arg_long(&doc, a, "rate", 0, 100, n, err);
+}
+
 static void test_values(void)
 {
     imd_args a = {0};
@@ -129,28 +142,19 @@ static void test_values(void)
     CHECK(strstr(err.msg, "'12x' is not a number") != NULL);
     /* plain decimals, as a stream's cells: not strtod's hex or leading spaces, not strtol's
      * hex or octal */
-    parse(&a, &err, 3, "--rate", "0x1p3");
-    CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_EUSAGE);
-    parse(&a, &err, 3, "--rate", " 8");
-    CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_EUSAGE);
-    parse(&a, &err, 3, "--rate", "1e-400");
-    CHECK_INT(imd_arg_double(&doc, &a, "rate", 0, 100, &x, &err), IMD_OK);
+    CHECK_INT(rate_double(&a, &err, "0x1p3", &x), IMD_EUSAGE);
+    CHECK_INT(rate_double(&a, &err, " 8", &x), IMD_EUSAGE);
+    CHECK_INT(rate_double(&a, &err, "1e-400", &x), IMD_OK);
     CHECK_NEAR(x, 0, 0);
-    parse(&a, &err, 3, "--rate", "0x10");
-    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
+    CHECK_INT(rate_long(&a, &err, "0x10", &n), IMD_EUSAGE);
     CHECK(strstr(err.msg, "'0x10' is not a whole number in [0, 100]") != NULL);
-    parse(&a, &err, 3, "--rate", "010");
-    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_OK);
+    CHECK_INT(rate_long(&a, &err, "010", &n), IMD_OK);
     CHECK_INT(n, 10);
-    parse(&a, &err, 3, "--rate", "+7");
-    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_OK);
+    CHECK_INT(rate_long(&a, &err, "+7", &n), IMD_OK);
     CHECK_INT(n, 7);
-    parse(&a, &err, 3, "--rate", " 7");
-    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
-    parse(&a, &err, 3, "--rate", "-");
-    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
-    parse(&a, &err, 3, "--rate", "1.5");
-    CHECK_INT(imd_arg_long(&doc, &a, "rate", 0, 100, &n, &err), IMD_EUSAGE);
+    CHECK_INT(rate_long(&a, &err, " 7", &n), IMD_EUSAGE);
+    CHECK_INT(rate_long(&a, &err, "-", &n), IMD_EUSAGE);
+    CHECK_INT(rate_long(&a, &err, "1.5", &n), IMD_EUSAGE);
     parse(&a, &err, 3, "--eol", "crlf");
     CHECK_INT(imd_arg_choice(&doc, &a, "eol", "lf crlf cr", &k, &err), IMD_OK);
     CHECK_INT(k, 1);
